@@ -1,0 +1,263 @@
+import { LipSyncError } from './errors.js';
+import { PaperModel } from './paper-model.js';
+import { assertSampleRate, resolveOptions, type LipSyncOptions, type ResolvedOptions } from './options.js';
+import type { LipWeights } from './rules.js';
+
+/**
+ * One analysis frame: the three weights at an instant of audio time.
+ *
+ * The engine reuses one frame object (and its arrays) for every frame it emits, so
+ * that the steady state allocates nothing: copy what you keep beyond the callback
+ * (see {@link copyFrame}).
+ */
+export interface LipSyncFrame extends LipWeights {
+  /** End of the analysed audio in seconds since the first sample pushed. */
+  time: number;
+  /** Band energies E[m] (present when `includeEnergies` is set). */
+  energies?: Float64Array;
+  /** Processed spectrum Ŷ[k], one value per FFT bin (present when `includeSpectrum` is set). */
+  spectrum?: Float64Array;
+}
+
+/** Receives each frame; the frame is only valid during the call. */
+export type FrameListener = (frame: Readonly<LipSyncFrame>) => void;
+
+/**
+ * Returns a deep copy of a frame, safe to keep after the listener returns.
+ *
+ * @param frame - A frame emitted by the engine.
+ */
+export function copyFrame(frame: Readonly<LipSyncFrame>): LipSyncFrame {
+  const copy: LipSyncFrame = {
+    time: frame.time,
+    kiss: frame.kiss,
+    lipsClosed: frame.lipsClosed,
+    mouthOpen: frame.mouthOpen,
+  };
+  if (frame.energies) copy.energies = frame.energies.slice();
+  if (frame.spectrum) copy.spectrum = frame.spectrum.slice();
+  return copy;
+}
+
+/**
+ * The lip-sync engine: push blocks of samples of any length, get frames at a fixed hop
+ * in audio time. The same engine runs in the AudioWorklet, in the CLI and in
+ * {@link analyzeBuffer}, so the same samples give the same frames everywhere.
+ *
+ * Frame i (i = 1, 2, …) ends at sample `i·hopSize`, or at `round(i·sampleRate/frameRate)`
+ * when a frame rate is set, so fractional hops never drift. Each frame analyses the
+ * fftSize samples before its end; before the first fftSize samples the missing
+ * history is silence, as in a new AnalyserNode.
+ *
+ * @example
+ * ```ts
+ * const engine = new LipSyncEngine(48000, { preset: 'paper' });
+ * engine.push(samples, (frame) => console.log(frame.time, frame.mouthOpen));
+ * ```
+ */
+export class LipSyncEngine {
+  /** Sample rate in Hz. */
+  readonly sampleRate: number;
+  private resolved: ResolvedOptions;
+  private model: PaperModel;
+  private ring: Float32Array;
+  private writeIndex = 0;
+  private samplesIn = 0;
+  private frameIndex = 0;
+  private nextFrameEnd = 0;
+  private clockOrigin = 0;
+  private readonly frame: LipSyncFrame = { time: 0, kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+
+  /**
+   * @param sampleRate - Sample rate of the pushed audio in Hz, 3000 … 768000.
+   * @param options - Engine options; default `{}` (the default preset).
+   * @throws {@link LipSyncError} for an invalid sample rate or option.
+   */
+  constructor(sampleRate: number, options: LipSyncOptions = {}) {
+    assertSampleRate(sampleRate);
+    this.sampleRate = sampleRate;
+    this.resolved = resolveOptions(options);
+    this.model = new PaperModel(this.resolved, sampleRate);
+    this.ring = new Float32Array(this.resolved.fftSize);
+    this.attachOutputs();
+    this.nextFrameEnd = this.frameEnd(1);
+  }
+
+  /** The options in force, resolved against the preset. */
+  get options(): ResolvedOptions {
+    return this.resolved;
+  }
+
+  /** Number of samples pushed since construction or the last {@link LipSyncEngine.reset}. */
+  get samplesProcessed(): number {
+    return this.samplesIn;
+  }
+
+  /** Hop between frames in seconds (the mean hop when a frame rate does not divide the sample rate). */
+  get hopSeconds(): number {
+    const { hopSize, frameRate } = this.resolved;
+    return hopSize !== null ? hopSize / this.sampleRate : 1 / (frameRate as number);
+  }
+
+  /**
+   * Changes options while running. δ, τ, γ and the band edges (same count) change
+   * without losing state; a new preset, fftSize or band count rebuilds the analysis
+   * (its smoothing restarts) but keeps the audio history and the frame clock.
+   * Options not named keep their current values, unless `preset` is given, in
+   * which case unnamed ones take the new preset's values.
+   *
+   * @param changes - The options to change.
+   * @throws {@link LipSyncError} for an invalid option; the engine is then unchanged.
+   */
+  setOptions(changes: LipSyncOptions): void {
+    const current = this.resolved;
+    const base: LipSyncOptions =
+      changes.preset !== undefined && changes.preset !== current.preset
+        ? {}
+        : {
+            preset: current.preset,
+            sensitivity: current.sensitivity,
+            smoothing: current.smoothing,
+            vocalTract: current.vocalTract,
+            fftSize: current.fftSize,
+            bandEdges: current.bandEdges,
+            includeEnergies: current.includeEnergies,
+            includeSpectrum: current.includeSpectrum,
+            ...(current.hopSize !== null ? { hopSize: current.hopSize } : { frameRate: current.frameRate as number }),
+          };
+    const merged: LipSyncOptions = { ...base, ...changes };
+    if (changes.hopSize !== undefined) delete merged.frameRate;
+    if (changes.frameRate !== undefined) delete merged.hopSize;
+    const next = resolveOptions(merged);
+    const rebuild =
+      next.model !== current.model ||
+      next.fftSize !== current.fftSize ||
+      next.bandEdges.length !== current.bandEdges.length;
+    this.resolved = next;
+    if (rebuild) {
+      this.model = new PaperModel(next, this.sampleRate);
+      if (next.fftSize !== current.fftSize) this.resizeRing(next.fftSize);
+    } else {
+      this.model.update(next, this.sampleRate);
+    }
+    this.attachOutputs();
+    if (next.hopSize !== current.hopSize || next.frameRate !== current.frameRate) {
+      this.frameIndex = 0;
+      this.restartClockAt(this.samplesIn);
+    }
+  }
+
+  /** Forgets all audio and smoothing state; the next sample pushed is time 0 again. */
+  reset(): void {
+    this.model.reset();
+    this.ring.fill(0);
+    this.writeIndex = 0;
+    this.samplesIn = 0;
+    this.frameIndex = 0;
+    this.clockOrigin = 0;
+    this.nextFrameEnd = this.frameEnd(1);
+  }
+
+  /**
+   * Feeds samples and emits every frame whose end falls inside them, in order.
+   * Non-finite samples (NaN, ±Infinity) are treated as silence.
+   *
+   * @param samples - Mono samples, linear, full scale ±1, any length (0 is fine).
+   * @param onFrame - Called once per completed frame with the reused frame object.
+   * @returns The number of frames emitted.
+   */
+  push(samples: ArrayLike<number>, onFrame: FrameListener): number {
+    const length = samples.length;
+    const ring = this.ring;
+    const size = ring.length;
+    let emitted = 0;
+    let offset = 0;
+    while (offset < length) {
+      const untilFrame = this.nextFrameEnd - this.samplesIn;
+      const count = Math.min(length - offset, untilFrame);
+      let write = this.writeIndex;
+      for (let i = 0; i < count; i++) {
+        const value = samples[offset + i] as number;
+        ring[write] = Number.isFinite(value) ? value : 0;
+        write = write + 1 === size ? 0 : write + 1;
+      }
+      this.writeIndex = write;
+      this.samplesIn += count;
+      offset += count;
+      if (this.samplesIn === this.nextFrameEnd) {
+        this.emit(onFrame);
+        emitted++;
+      }
+    }
+    return emitted;
+  }
+
+  private frameEnd(index: number): number {
+    const { hopSize, frameRate } = this.resolved;
+    const hops = hopSize !== null ? index * hopSize : Math.round((index * this.sampleRate) / (frameRate as number));
+    return this.clockOrigin + Math.max(hops, 1);
+  }
+
+  private restartClockAt(sample: number): void {
+    this.clockOrigin = sample;
+    this.nextFrameEnd = this.frameEnd(1);
+  }
+
+  private emit(onFrame: FrameListener): void {
+    const frame = this.frame;
+    this.model.analyse(this.ring, this.writeIndex, frame);
+    frame.time = this.samplesIn / this.sampleRate;
+    this.frameIndex++;
+    let next = this.frameEnd(this.frameIndex + 1);
+    // With a frame rate above the sample rate two frames can round to the same sample; keep the hop ≥ 1.
+    while (next <= this.samplesIn) {
+      this.frameIndex++;
+      next = this.frameEnd(this.frameIndex + 1);
+    }
+    this.nextFrameEnd = next;
+    onFrame(frame);
+  }
+
+  private attachOutputs(): void {
+    const frame = this.frame;
+    if (this.resolved.includeEnergies) frame.energies = this.model.energies;
+    else delete frame.energies;
+    if (this.resolved.includeSpectrum) frame.spectrum = this.model.processed;
+    else delete frame.spectrum;
+  }
+
+  private resizeRing(size: number): void {
+    const old = this.ring;
+    const next = new Float32Array(size);
+    const keep = Math.min(size, old.length);
+    for (let i = 0; i < keep; i++) {
+      const from = (this.writeIndex - keep + i + old.length) % old.length;
+      next[size - keep + i] = old[from] as number;
+    }
+    this.ring = next;
+    this.writeIndex = 0;
+  }
+}
+
+/**
+ * Runs the engine over a whole buffer and returns every frame (copied).
+ *
+ * @param samples - Mono samples, linear, full scale ±1.
+ * @param sampleRate - Sample rate in Hz, 3000 … 768000.
+ * @param options - Engine options; default `{}`.
+ * @returns One frame per hop; a trailing part shorter than a hop yields no frame.
+ * @throws {@link LipSyncError} for invalid arguments.
+ */
+export function analyzeBuffer(
+  samples: ArrayLike<number>,
+  sampleRate: number,
+  options: LipSyncOptions = {},
+): LipSyncFrame[] {
+  if (samples === null || typeof samples !== 'object' || typeof samples.length !== 'number') {
+    throw new LipSyncError('samples must be a Float32Array (or an array of numbers)');
+  }
+  const engine = new LipSyncEngine(sampleRate, options);
+  const frames: LipSyncFrame[] = [];
+  engine.push(samples, (frame) => frames.push(copyFrame(frame)));
+  return frames;
+}

@@ -1,0 +1,30 @@
+/**
+ * lipsync-live core: pure DSP with no DOM, no Node built-ins and no three.js.
+ *
+ * @packageDocumentation
+ */
+export { ERROR_PREFIX, LipSyncError } from './errors.js';
+export { blackmanWindow } from './window.js';
+export { RealFft } from './fft.js';
+export { SpectrumAnalyser, assertFftSize, MIN_FFT_SIZE, MAX_FFT_SIZE } from './analyser.js';
+export { PAPER_BAND_EDGES_HZ, bandBins, applySensitivity, bandEnergies } from './bands.js';
+export { paperRules, clamp01, type LipWeights } from './rules.js';
+export {
+  PRESETS,
+  PRESET_NAMES,
+  DEFAULT_PRESET,
+  MODEL_NAMES,
+  type PresetName,
+  type PresetParameters,
+  type ModelName,
+} from './presets.js';
+export {
+  resolveOptions,
+  assertSampleRate,
+  MIN_SAMPLE_RATE,
+  MAX_SAMPLE_RATE,
+  type LipSyncOptions,
+  type ResolvedOptions,
+} from './options.js';
+export { PaperModel } from './paper-model.js';
+export { LipSyncEngine, analyzeBuffer, copyFrame, type LipSyncFrame, type FrameListener } from './engine.js';

@@ -1,0 +1,152 @@
+import { LipSyncError } from './errors.js';
+import { assertFftSize } from './analyser.js';
+import { DEFAULT_PRESET, PRESETS, PRESET_NAMES, type ModelName, type PresetName } from './presets.js';
+
+/**
+ * Options of the engine. Every field is optional: a missing one takes the preset's value.
+ * Options are plain data, copied on use; the engine keeps no global state.
+ */
+export interface LipSyncOptions {
+  /** Named parameter set; default `'paper'`. See {@link PRESETS}. */
+  preset?: PresetName;
+  /** Sensitivity δ (dimensionless, added to the scaled dB spectrum); default: the preset's (paper 0.5). */
+  sensitivity?: number;
+  /** Smoothing τ in [0, 1), applied once per analysis frame; default: the preset's (paper 0.6). */
+  smoothing?: number;
+  /** Vocal-tract length factor γ in [0.5, 2] that scales the band edges; default: the preset's (paper 1). */
+  vocalTract?: number;
+  /** Analysis window in samples, a power of two in 32 … 32768; default: the preset's (paper 1024). */
+  fftSize?: number;
+  /** Analysis frames per second of audio time, in Hz (> 0); default: the preset's (paper 60). Ignored when `hopSize` is set. */
+  frameRate?: number;
+  /** Hop between analysis frames in samples (integer ≥ 1); default: none (use `frameRate`). */
+  hopSize?: number;
+  /** Band edges in Hz at γ = 1, at least two, increasing; default: the preset's (paper [0, 500, 700, 3000, 6000]). */
+  bandEdges?: readonly number[];
+  /** Attach the band energies E[m] to every frame; default false. */
+  includeEnergies?: boolean;
+  /** Attach the processed spectrum Ŷ[k] (eq. 3) to every frame, for plots; default false. */
+  includeSpectrum?: boolean;
+}
+
+/** Options with every field resolved against the preset and validated. */
+export interface ResolvedOptions {
+  /** The preset the options started from. */
+  readonly preset: PresetName;
+  /** The analysis model of the preset. */
+  readonly model: ModelName;
+  /** Sensitivity δ. */
+  readonly sensitivity: number;
+  /** Smoothing τ per frame. */
+  readonly smoothing: number;
+  /** Vocal-tract factor γ. */
+  readonly vocalTract: number;
+  /** Window length in samples. */
+  readonly fftSize: number;
+  /** Frames per second of audio time, or `null` when a hop in samples is set. */
+  readonly frameRate: number | null;
+  /** Hop in samples, or `null` when frames follow `frameRate`. */
+  readonly hopSize: number | null;
+  /** Band edges in Hz at γ = 1. */
+  readonly bandEdges: readonly number[];
+  /** Whether frames carry band energies. */
+  readonly includeEnergies: boolean;
+  /** Whether frames carry the processed spectrum. */
+  readonly includeSpectrum: boolean;
+}
+
+const KNOWN_KEYS = new Set<string>([
+  'preset',
+  'sensitivity',
+  'smoothing',
+  'vocalTract',
+  'fftSize',
+  'frameRate',
+  'hopSize',
+  'bandEdges',
+  'includeEnergies',
+  'includeSpectrum',
+]);
+
+function finiteInRange(name: string, value: number, min: number, max: number, unit = ''): number {
+  if (typeof value !== 'number' || !Number.isFinite(value) || value < min || value > max) {
+    throw new LipSyncError(`${name} must be a number in [${min}, ${max}]${unit} (got ${String(value)})`);
+  }
+  return value;
+}
+
+/**
+ * Resolves options against their preset and validates them.
+ *
+ * @param options - Partial options; default `{}`.
+ * @returns Complete, validated options.
+ * @throws {@link LipSyncError} naming the first invalid field, its valid range and the value received.
+ */
+export function resolveOptions(options: LipSyncOptions = {}): ResolvedOptions {
+  if (options === null || typeof options !== 'object') {
+    throw new LipSyncError(`options must be an object (got ${String(options)})`);
+  }
+  for (const key of Object.keys(options)) {
+    if (!KNOWN_KEYS.has(key)) {
+      throw new LipSyncError(`unknown option "${key}" (known: ${[...KNOWN_KEYS].join(', ')})`);
+    }
+  }
+  const presetName = options.preset ?? DEFAULT_PRESET;
+  if (!Object.prototype.hasOwnProperty.call(PRESETS, presetName)) {
+    throw new LipSyncError(`unknown preset "${String(presetName)}" (known: ${PRESET_NAMES.join(', ')})`);
+  }
+  const preset = PRESETS[presetName];
+  const fftSize = options.fftSize ?? preset.fftSize;
+  assertFftSize(fftSize);
+  if (options.hopSize !== undefined && options.frameRate !== undefined) {
+    throw new LipSyncError('set either hopSize (samples) or frameRate (Hz), not both');
+  }
+  let hopSize: number | null = null;
+  let frameRate: number | null = null;
+  if (options.hopSize !== undefined) {
+    if (!Number.isInteger(options.hopSize) || options.hopSize < 1) {
+      throw new LipSyncError(`hopSize must be a whole number of samples ≥ 1 (got ${String(options.hopSize)})`);
+    }
+    hopSize = options.hopSize;
+  } else {
+    frameRate = finiteInRange('frameRate', options.frameRate ?? preset.frameRate, 0.001, 100000, ' Hz');
+  }
+  const bandEdges = options.bandEdges ?? preset.bandEdges;
+  if (!Array.isArray(bandEdges) || bandEdges.length < 2) {
+    throw new LipSyncError('bandEdges must be an array of at least two frequencies in Hz');
+  }
+  for (let i = 0; i < bandEdges.length; i++) {
+    const edge = bandEdges[i] as number;
+    if (!Number.isFinite(edge) || edge < 0 || (i > 0 && edge <= (bandEdges[i - 1] as number))) {
+      throw new LipSyncError(`bandEdges must be increasing frequencies ≥ 0 Hz (got [${bandEdges.join(', ')}])`);
+    }
+  }
+  return {
+    preset: presetName,
+    model: preset.model,
+    sensitivity: finiteInRange('sensitivity', options.sensitivity ?? preset.sensitivity, -10, 10),
+    smoothing: finiteInRange('smoothing', options.smoothing ?? preset.smoothing, 0, 0.999),
+    vocalTract: finiteInRange('vocalTract', options.vocalTract ?? preset.vocalTract, 0.5, 2),
+    fftSize,
+    frameRate,
+    hopSize,
+    bandEdges: [...bandEdges],
+    includeEnergies: options.includeEnergies === true,
+    includeSpectrum: options.includeSpectrum === true,
+  };
+}
+
+/** Lowest sample rate the engine accepts, in Hz (the Web Audio API's minimum). */
+export const MIN_SAMPLE_RATE = 3000;
+/** Highest sample rate the engine accepts, in Hz (the Web Audio API's maximum). */
+export const MAX_SAMPLE_RATE = 768000;
+
+/**
+ * Throws a {@link LipSyncError} unless the sample rate is a finite number in
+ * [{@link MIN_SAMPLE_RATE}, {@link MAX_SAMPLE_RATE}] Hz.
+ *
+ * @param sampleRate - The candidate rate in Hz.
+ */
+export function assertSampleRate(sampleRate: number): void {
+  finiteInRange('sampleRate', sampleRate, MIN_SAMPLE_RATE, MAX_SAMPLE_RATE, ' Hz');
+}

@@ -1,0 +1,66 @@
+import { SpectrumAnalyser } from './analyser.js';
+import { applySensitivity, bandBins, bandEnergies } from './bands.js';
+import { paperRules, type LipWeights } from './rules.js';
+import type { ResolvedOptions } from './options.js';
+
+/**
+ * One analysis frame of Llorach et al. (2016): spectrum (eqs. 1–2) → sensitivity (3) →
+ * band bins (4–5) → band energies (6) → rules (7–9). It holds the analyser's smoothing
+ * state, so it must see the frames in order.
+ */
+export class PaperModel {
+  /** The spec-exact analyser (its smoothing constant is τ). */
+  readonly analyser: SpectrumAnalyser;
+  /** Ŷ[k] of the last frame. */
+  readonly processed: Float64Array;
+  /** Bin index of each band edge for the current γ and sample rate. */
+  readonly bins: Int32Array;
+  /** E[m] of the last frame. */
+  readonly energies: Float64Array;
+  private sensitivity: number;
+
+  /**
+   * @param options - Resolved engine options.
+   * @param sampleRate - Sample rate in Hz.
+   */
+  constructor(options: ResolvedOptions, sampleRate: number) {
+    this.analyser = new SpectrumAnalyser(options.fftSize, options.smoothing);
+    this.processed = new Float64Array(this.analyser.frequencyBinCount);
+    this.bins = new Int32Array(options.bandEdges.length);
+    this.energies = new Float64Array(options.bandEdges.length - 1);
+    this.sensitivity = options.sensitivity;
+    bandBins(options.bandEdges, options.vocalTract, options.fftSize, sampleRate, this.bins);
+  }
+
+  /**
+   * Applies parameters that can change between frames without losing state
+   * (δ, τ, γ). The window length and the band count cannot: build a new model for those.
+   *
+   * @param options - Resolved options with the same fftSize and band count.
+   * @param sampleRate - Sample rate in Hz.
+   */
+  update(options: ResolvedOptions, sampleRate: number): void {
+    this.analyser.smoothingTimeConstant = options.smoothing;
+    this.sensitivity = options.sensitivity;
+    bandBins(options.bandEdges, options.vocalTract, options.fftSize, sampleRate, this.bins);
+  }
+
+  /** Forgets the smoothing state. */
+  reset(): void {
+    this.analyser.reset();
+  }
+
+  /**
+   * Analyses the fftSize most recent samples.
+   *
+   * @param ring - Circular buffer of fftSize samples.
+   * @param start - Index of the oldest sample in `ring`.
+   * @param out - Weights to write.
+   */
+  analyse(ring: Float32Array, start: number, out: LipWeights): void {
+    const decibels = this.analyser.analyse(ring, start);
+    applySensitivity(decibels, this.sensitivity, this.processed);
+    bandEnergies(this.processed, this.bins, this.energies);
+    paperRules(this.energies, out);
+  }
+}
