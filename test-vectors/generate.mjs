@@ -1,0 +1,157 @@
+// Regenerates the language-neutral test vectors in test-vectors/ from the built engine (npm run vectors).
+// Inputs are deterministic; every number is written as a JSON number, and −∞ dB as null.
+import { mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import {
+  blackmanWindow,
+  SpectrumAnalyser,
+  applySensitivity,
+  bandBins,
+  bandEnergies,
+  paperRules,
+  analyzeBuffer,
+  resolveOptions,
+  PRESETS,
+} from '../dist/core/index.js';
+
+const here = new URL('./', import.meta.url);
+for (const dir of ['inputs', 'expected']) rmSync(new URL(dir, here), { recursive: true, force: true });
+const FORMAT_VERSION = 1;
+const SPECTRUM_FRAMES = 3;
+
+function lcg(seed) {
+  let state = seed >>> 0;
+  return () => {
+    state = (Math.imul(state, 1664525) + 1013904223) >>> 0;
+    return state / 4294967296;
+  };
+}
+
+const f32 = (values) => Array.from(Float32Array.from(values));
+const finiteOrNull = (values) => Array.from(values, (v) => (Number.isFinite(v) ? v : null));
+
+function sine(sr, seconds, freq, amp) {
+  return f32(Array.from({ length: Math.round(sr * seconds) }, (_, i) => amp * Math.sin((2 * Math.PI * freq * i) / sr)));
+}
+
+function vowel(sr, seconds, f0, formants, amp) {
+  const n = Math.round(sr * seconds);
+  const out = new Float64Array(n);
+  for (let h = 1; h * f0 < Math.min(5000, sr / 2); h++) {
+    const f = h * f0;
+    const gain = formants.reduce((g, [centre, bw]) => g + 1 / (1 + ((f - centre) / bw) ** 2), 0) / h;
+    for (let i = 0; i < n; i++) out[i] += amp * gain * Math.sin((2 * Math.PI * f * i) / sr);
+  }
+  return f32(out);
+}
+
+function noise(sr, seconds, seed, amp) {
+  const next = lcg(seed);
+  return f32(Array.from({ length: Math.round(sr * seconds) }, () => amp * (2 * next() - 1)));
+}
+
+function clicks(sr, seconds, every, amp) {
+  return f32(Array.from({ length: Math.round(sr * seconds) }, (_, i) => (i % every === 0 ? amp : 0)));
+}
+
+function speechClip() {
+  const bytes = readFileSync(new URL('../test/fixtures/speech-22050.wav', import.meta.url));
+  const dataAt = bytes.indexOf('data') + 8;
+  const start = Math.round(0.25 * 22050);
+  const length = Math.round(0.5 * 22050);
+  const out = [];
+  for (let i = 0; i < length; i++) out.push(bytes.readInt16LE(dataAt + 2 * (start + i)) / 32768);
+  return out;
+}
+
+const inputs = [
+  { name: 'sine-440', description: '440 Hz sine, amplitude 0.5, 0.25 s at 44100 Hz', sampleRate: 44100, samples: sine(44100, 0.25, 440, 0.5) },
+  { name: 'sine-3500-48k', description: '3500 Hz sine, amplitude 0.3, 0.25 s at 48000 Hz', sampleRate: 48000, samples: sine(48000, 0.25, 3500, 0.3) },
+  {
+    name: 'vowel-a',
+    description: 'formant-like /a/: harmonics of 180 Hz shaped by resonances at 850/1610/2800 Hz, 0.3 s at 44100 Hz',
+    sampleRate: 44100,
+    samples: vowel(44100, 0.3, 180, [[850, 90], [1610, 110], [2800, 160]], 0.08),
+  },
+  {
+    name: 'vowel-u',
+    description: 'formant-like /u/: harmonics of 220 Hz shaped by resonances at 250/595/2400 Hz, 0.3 s at 16000 Hz',
+    sampleRate: 16000,
+    samples: vowel(16000, 0.3, 220, [[250, 60], [595, 80], [2400, 160]], 0.08),
+  },
+  { name: 'noise', description: 'uniform white noise from a 32-bit LCG (seed 12345), amplitude 0.2, 0.25 s at 22050 Hz', sampleRate: 22050, samples: noise(22050, 0.25, 12345, 0.2) },
+  { name: 'silence', description: 'digital silence, 0.2 s at 48000 Hz', sampleRate: 48000, samples: new Array(9600).fill(0) },
+  { name: 'clicks', description: 'unit impulses every 441 samples (100 Hz), amplitude 0.9, 0.25 s at 44100 Hz', sampleRate: 44100, samples: clicks(44100, 0.25, 441, 0.9) },
+  { name: 'speech', description: 'espeak-ng en-us "Bob bought a blue balloon…", 0.25–0.75 s of test/fixtures/speech-22050.wav (16-bit PCM / 32768)', sampleRate: 22050, samples: speechClip() },
+];
+
+const manifest = { formatVersion: FORMAT_VERSION, windows: [], inputs: [], expected: [] };
+mkdirSync(new URL('inputs/', here), { recursive: true });
+mkdirSync(new URL('expected/', here), { recursive: true });
+for (const input of inputs) {
+  const file = `inputs/${input.name}.json`;
+  writeFileSync(new URL(file, here), JSON.stringify({ formatVersion: FORMAT_VERSION, ...input }) + '\n');
+  manifest.inputs.push(file);
+}
+
+for (const size of [32, 1024]) {
+  const file = `window-${size}.json`;
+  writeFileSync(new URL(file, here), JSON.stringify({ formatVersion: FORMAT_VERSION, fftSize: size, alpha: 0.16, window: Array.from(blackmanWindow(size)) }) + '\n');
+  manifest.windows.push(file);
+}
+
+for (const preset of ['paper', 'paper-male']) {
+  for (const input of inputs) {
+    const options = resolveOptions({ preset });
+    const { sampleRate, samples } = input;
+    const frames = analyzeBuffer(Float32Array.from(samples), sampleRate, { preset, includeEnergies: true });
+    const bins = Array.from(bandBins(options.bandEdges, options.vocalTract, options.fftSize, sampleRate));
+    // Spectrum-level stages for a few frames, recomputed stage by stage through the same chain.
+    const analyser = new SpectrumAnalyser(options.fftSize, options.smoothing);
+    const block = new Float64Array(options.fftSize);
+    const picks = new Set(Array.from({ length: SPECTRUM_FRAMES }, (_, i) => Math.floor(((i + 1) * frames.length) / (SPECTRUM_FRAMES + 1))));
+    const spectra = [];
+    frames.forEach((frame, index) => {
+      const end = Math.round(frame.time * sampleRate);
+      block.fill(0);
+      for (let i = 0; i < options.fftSize; i++) {
+        const at = end - options.fftSize + i;
+        if (at >= 0) block[i] = Math.fround(samples[at]);
+      }
+      const decibels = analyser.analyse(block);
+      if (!picks.has(index)) return;
+      const processed = applySensitivity(decibels, options.sensitivity, new Float64Array(decibels.length));
+      const energies = bandEnergies(processed, bins, new Float64Array(bins.length - 1));
+      const weights = paperRules(energies, { kiss: 0, lipsClosed: 0, mouthOpen: 0 });
+      spectra.push({
+        frame: index,
+        magnitudes: Array.from(analyser.magnitudes),
+        smoothed: Array.from(analyser.smoothed),
+        decibels: finiteOrNull(decibels),
+        processed: finiteOrNull(processed),
+        energies: Array.from(energies),
+        weights: [weights.kiss, weights.lipsClosed, weights.mouthOpen],
+      });
+    });
+    const file = `expected/${preset}--${input.name}.json`;
+    const vector = {
+      formatVersion: FORMAT_VERSION,
+      input: `inputs/${input.name}.json`,
+      preset,
+      params: { ...PRESETS[preset] },
+      sampleRate,
+      bandBins: bins,
+      frames: {
+        end: frames.map((f) => Math.round(f.time * sampleRate)),
+        time: frames.map((f) => f.time),
+        energies: frames.map((f) => Array.from(f.energies)),
+        weights: frames.map((f) => [f.kiss, f.lipsClosed, f.mouthOpen]),
+      },
+      spectra,
+    };
+    writeFileSync(new URL(file, here), JSON.stringify(vector) + '\n');
+    manifest.expected.push(file);
+  }
+}
+
+writeFileSync(new URL('manifest.json', here), JSON.stringify(manifest, null, 1) + '\n');
+console.error(`test-vectors: wrote ${manifest.inputs.length} inputs, ${manifest.expected.length} expected outputs and ${manifest.windows.length} windows`);

@@ -1,0 +1,76 @@
+import { readFileSync } from 'node:fs';
+import { describe, expect, it } from 'vitest';
+import {
+  analyzeBuffer,
+  applySensitivity,
+  bandBins,
+  bandEnergies,
+  blackmanWindow,
+  paperRules,
+  resolveOptions,
+  SpectrumAnalyser,
+  type PresetName,
+} from '../../src/core/index.js';
+
+const root = new URL('../../test-vectors/', import.meta.url);
+const load = (file: string) => JSON.parse(readFileSync(new URL(file, root), 'utf8'));
+const manifest = load('manifest.json') as { windows: string[]; inputs: string[]; expected: string[] };
+const tolerances = load('tolerances.json') as Record<string, number>;
+
+const dbOf = (value: number | null) => (value === null ? -Infinity : value);
+
+function expectClose(actual: ArrayLike<number>, expected: ArrayLike<number | null>, tolerance: number, stage: string) {
+  expect(actual.length, stage).toBe(expected.length);
+  for (let i = 0; i < expected.length; i++) {
+    const want = dbOf(expected[i] as number | null);
+    const got = actual[i] as number;
+    if (!Number.isFinite(want)) expect(got, `${stage}[${i}]`).toBe(want);
+    else expect(Math.abs(got - want), `${stage}[${i}]`).toBeLessThanOrEqual(tolerance * Math.max(1, Math.abs(want)));
+  }
+}
+
+describe('test vectors', () => {
+  it.each(manifest.windows)('%s', (file) => {
+    const vector = load(file);
+    expectClose(blackmanWindow(vector.fftSize, vector.alpha), vector.window, tolerances['window'] as number, 'window');
+  });
+
+  it.each(manifest.expected)('%s: every stage', (file) => {
+    const expected = load(file);
+    const input = load(expected.input);
+    const samples = Float32Array.from(input.samples as number[]);
+    const options = resolveOptions({ preset: expected.preset as PresetName });
+    const bins = bandBins(options.bandEdges, options.vocalTract, options.fftSize, input.sampleRate);
+    expect([...bins]).toEqual(expected.bandBins);
+
+    const frames = analyzeBuffer(samples, input.sampleRate, { preset: expected.preset, includeEnergies: true });
+    expect(frames.map((f) => Math.round(f.time * input.sampleRate))).toEqual(expected.frames.end);
+    frames.forEach((frame, i) => {
+      expectClose(frame.energies as Float64Array, expected.frames.energies[i], tolerances['energies'] as number, `energies@${i}`);
+      expectClose([frame.kiss, frame.lipsClosed, frame.mouthOpen], expected.frames.weights[i], tolerances['weights'] as number, `weights@${i}`);
+    });
+
+    const analyser = new SpectrumAnalyser(options.fftSize, options.smoothing);
+    const block = new Float64Array(options.fftSize);
+    const picked = new Map<number, Record<string, number[]>>(expected.spectra.map((s: { frame: number }) => [s.frame, s]));
+    expected.frames.end.forEach((end: number, index: number) => {
+      block.fill(0);
+      for (let i = 0; i < options.fftSize; i++) {
+        const at = end - options.fftSize + i;
+        if (at >= 0) block[i] = samples[at] as number;
+      }
+      const decibels = analyser.analyse(block);
+      const want = picked.get(index);
+      if (!want) return;
+      expectClose(analyser.magnitudes, want['magnitudes'] as number[], tolerances['magnitudes'] as number, 'magnitudes');
+      expectClose(analyser.smoothed, want['smoothed'] as number[], tolerances['smoothed'] as number, 'smoothed');
+      expectClose(decibels, want['decibels'] as number[], tolerances['decibels'] as number, 'decibels');
+      const processed = applySensitivity(decibels, options.sensitivity, new Float64Array(decibels.length));
+      expectClose(processed, want['processed'] as number[], tolerances['processed'] as number, 'processed');
+      const energies = bandEnergies(processed, bins, new Float64Array(bins.length - 1));
+      expectClose(energies, want['energies'] as number[], tolerances['energies'] as number, 'energies');
+      const w = paperRules(energies, { kiss: 0, lipsClosed: 0, mouthOpen: 0 });
+      expectClose([w.kiss, w.lipsClosed, w.mouthOpen], want['weights'] as number[], tolerances['weights'] as number, 'weights');
+    });
+  });
+});
