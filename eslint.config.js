@@ -14,7 +14,14 @@ export default tseslint.config(
     rules: {
       'no-restricted-imports': [
         'error',
-        { patterns: [{ group: ['node:*', 'three', 'three/*', '../web/*', '../three/*', '../cli/*'], message: 'src/core is pure DSP: no Node built-ins, no three, no upper layers.' }] },
+        {
+          patterns: [
+            {
+              group: ['node:*', 'three', 'three/*', '../web/*', '../three/*', '../cli/*'],
+              message: 'src/core is pure DSP: no Node built-ins, no three, no upper layers.',
+            },
+          ],
+        },
       ],
     },
   },
@@ -23,7 +30,14 @@ export default tseslint.config(
     rules: {
       'no-restricted-imports': [
         'error',
-        { patterns: [{ group: ['node:*', 'three', 'three/*', '../three/*', '../cli/*'], message: 'src/web may only import src/core.' }] },
+        {
+          patterns: [
+            {
+              group: ['node:*', 'three', 'three/*', '../three/*', '../cli/*'],
+              message: 'src/web may only import src/core.',
+            },
+          ],
+        },
       ],
     },
   },

@@ -64,24 +64,75 @@ function speechClip() {
 }
 
 const inputs = [
-  { name: 'sine-440', description: '440 Hz sine, amplitude 0.5, 0.25 s at 44100 Hz', sampleRate: 44100, samples: sine(44100, 0.25, 440, 0.5) },
-  { name: 'sine-3500-48k', description: '3500 Hz sine, amplitude 0.3, 0.25 s at 48000 Hz', sampleRate: 48000, samples: sine(48000, 0.25, 3500, 0.3) },
+  {
+    name: 'sine-440',
+    description: '440 Hz sine, amplitude 0.5, 0.25 s at 44100 Hz',
+    sampleRate: 44100,
+    samples: sine(44100, 0.25, 440, 0.5),
+  },
+  {
+    name: 'sine-3500-48k',
+    description: '3500 Hz sine, amplitude 0.3, 0.25 s at 48000 Hz',
+    sampleRate: 48000,
+    samples: sine(48000, 0.25, 3500, 0.3),
+  },
   {
     name: 'vowel-a',
     description: 'formant-like /a/: harmonics of 180 Hz shaped by resonances at 850/1610/2800 Hz, 0.3 s at 44100 Hz',
     sampleRate: 44100,
-    samples: vowel(44100, 0.3, 180, [[850, 90], [1610, 110], [2800, 160]], 0.08),
+    samples: vowel(
+      44100,
+      0.3,
+      180,
+      [
+        [850, 90],
+        [1610, 110],
+        [2800, 160],
+      ],
+      0.08,
+    ),
   },
   {
     name: 'vowel-u',
     description: 'formant-like /u/: harmonics of 220 Hz shaped by resonances at 250/595/2400 Hz, 0.3 s at 16000 Hz',
     sampleRate: 16000,
-    samples: vowel(16000, 0.3, 220, [[250, 60], [595, 80], [2400, 160]], 0.08),
+    samples: vowel(
+      16000,
+      0.3,
+      220,
+      [
+        [250, 60],
+        [595, 80],
+        [2400, 160],
+      ],
+      0.08,
+    ),
   },
-  { name: 'noise', description: 'uniform white noise from a 32-bit LCG (seed 12345), amplitude 0.2, 0.25 s at 22050 Hz', sampleRate: 22050, samples: noise(22050, 0.25, 12345, 0.2) },
-  { name: 'silence', description: 'digital silence, 0.2 s at 48000 Hz', sampleRate: 48000, samples: new Array(9600).fill(0) },
-  { name: 'clicks', description: 'unit impulses every 441 samples (100 Hz), amplitude 0.9, 0.25 s at 44100 Hz', sampleRate: 44100, samples: clicks(44100, 0.25, 441, 0.9) },
-  { name: 'speech', description: 'espeak-ng en-us "Bob bought a blue balloon…", 0.25–0.75 s of test/fixtures/speech-22050.wav (16-bit PCM / 32768)', sampleRate: 22050, samples: speechClip() },
+  {
+    name: 'noise',
+    description: 'uniform white noise from a 32-bit LCG (seed 12345), amplitude 0.2, 0.25 s at 22050 Hz',
+    sampleRate: 22050,
+    samples: noise(22050, 0.25, 12345, 0.2),
+  },
+  {
+    name: 'silence',
+    description: 'digital silence, 0.2 s at 48000 Hz',
+    sampleRate: 48000,
+    samples: new Array(9600).fill(0),
+  },
+  {
+    name: 'clicks',
+    description: 'unit impulses every 441 samples (100 Hz), amplitude 0.9, 0.25 s at 44100 Hz',
+    sampleRate: 44100,
+    samples: clicks(44100, 0.25, 441, 0.9),
+  },
+  {
+    name: 'speech',
+    description:
+      'espeak-ng en-us "Bob bought a blue balloon…", 0.25–0.75 s of test/fixtures/speech-22050.wav (16-bit PCM / 32768)',
+    sampleRate: 22050,
+    samples: speechClip(),
+  },
 ];
 
 const manifest = { formatVersion: FORMAT_VERSION, windows: [], inputs: [], expected: [] };
@@ -95,7 +146,15 @@ for (const input of inputs) {
 
 for (const size of [32, 1024]) {
   const file = `window-${size}.json`;
-  writeFileSync(new URL(file, here), JSON.stringify({ formatVersion: FORMAT_VERSION, fftSize: size, alpha: 0.16, window: Array.from(blackmanWindow(size)) }) + '\n');
+  writeFileSync(
+    new URL(file, here),
+    JSON.stringify({
+      formatVersion: FORMAT_VERSION,
+      fftSize: size,
+      alpha: 0.16,
+      window: Array.from(blackmanWindow(size)),
+    }) + '\n',
+  );
   manifest.windows.push(file);
 }
 
@@ -108,7 +167,9 @@ for (const preset of ['paper', 'paper-male']) {
     // Spectrum-level stages for a few frames, recomputed stage by stage through the same chain.
     const analyser = new SpectrumAnalyser(options.fftSize, options.smoothing);
     const block = new Float64Array(options.fftSize);
-    const picks = new Set(Array.from({ length: SPECTRUM_FRAMES }, (_, i) => Math.floor(((i + 1) * frames.length) / (SPECTRUM_FRAMES + 1))));
+    const picks = new Set(
+      Array.from({ length: SPECTRUM_FRAMES }, (_, i) => Math.floor(((i + 1) * frames.length) / (SPECTRUM_FRAMES + 1))),
+    );
     const spectra = [];
     frames.forEach((frame, index) => {
       const end = Math.round(frame.time * sampleRate);
@@ -154,4 +215,6 @@ for (const preset of ['paper', 'paper-male']) {
 }
 
 writeFileSync(new URL('manifest.json', here), JSON.stringify(manifest, null, 1) + '\n');
-console.error(`test-vectors: wrote ${manifest.inputs.length} inputs, ${manifest.expected.length} expected outputs and ${manifest.windows.length} windows`);
+console.error(
+  `test-vectors: wrote ${manifest.inputs.length} inputs, ${manifest.expected.length} expected outputs and ${manifest.windows.length} windows`,
+);

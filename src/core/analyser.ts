@@ -52,6 +52,7 @@ export class SpectrumAnalyser {
   readonly decibels: Float64Array;
   private readonly window: Float64Array;
   private readonly fft: RealFft;
+  private lastActiveBins: number;
 
   /**
    * @param fftSize - Transform length in samples: a power of two in 32 … 32768. Default 2048 (the spec's default).
@@ -60,9 +61,7 @@ export class SpectrumAnalyser {
   constructor(fftSize = 2048, smoothingTimeConstant = 0.8) {
     assertFftSize(fftSize);
     if (!(smoothingTimeConstant >= 0 && smoothingTimeConstant <= 1)) {
-      throw new LipSyncError(
-        `smoothingTimeConstant must be a number in [0, 1] (got ${String(smoothingTimeConstant)})`,
-      );
+      throw new LipSyncError(`smoothingTimeConstant must be a number in [0, 1] (got ${String(smoothingTimeConstant)})`);
     }
     this.fftSize = fftSize;
     this.frequencyBinCount = fftSize >> 1;
@@ -73,6 +72,7 @@ export class SpectrumAnalyser {
     this.magnitudes = new Float64Array(this.frequencyBinCount);
     this.smoothed = new Float64Array(this.frequencyBinCount);
     this.decibels = new Float64Array(this.frequencyBinCount);
+    this.lastActiveBins = this.frequencyBinCount;
   }
 
   /** Forgets the smoothing state, as a newly created AnalyserNode. */
@@ -87,30 +87,44 @@ export class SpectrumAnalyser {
    * copy its history: sample i of the block (0 = oldest) is
    * `ring[(start + i) % fftSize]`. For a plain array pass `start = 0`.
    *
-   * @param ring - At least fftSize samples (linear amplitude, full scale ±1).
+   * @param ring - At least fftSize samples (linear amplitude, full scale ±1); non-finite values count as 0.
    * @param start - Index in `ring` of the oldest sample; default 0.
+   * @param activeBins - Smooth and convert only bins [0, activeBins); default all bins. Bins above keep
+   *   their previous values, and a bin that becomes active again restarts its smoothing from zero, as in
+   *   a new AnalyserNode. The engine passes the last band edge here: the bins above it are never read,
+   *   and the square root and logarithm per bin cost about as much as the FFT itself.
    * @returns {@link SpectrumAnalyser.decibels}, the dB spectrum (fftSize / 2 values).
    */
-  analyse(ring: ArrayLike<number>, start = 0): Float64Array {
+  analyse(ring: ArrayLike<number>, start = 0, activeBins = this.frequencyBinCount): Float64Array {
     const n = this.fftSize;
     const window = this.window;
     const windowed = this.windowed;
     const head = n - start;
-    for (let i = 0; i < head; i++) windowed[i] = (ring[start + i] as number) * (window[i] as number);
-    for (let i = head; i < n; i++) windowed[i] = (ring[i - head] as number) * (window[i] as number);
+    // A non-finite sample (NaN, ±Infinity) is read as silence: x − x is 0 only for finite x.
+    for (let i = 0; i < head; i++) {
+      const x = ring[start + i] as number;
+      windowed[i] = x - x === 0 ? x * (window[i] as number) : 0;
+    }
+    for (let i = head; i < n; i++) {
+      const x = ring[i - head] as number;
+      windowed[i] = x - x === 0 ? x * (window[i] as number) : 0;
+    }
 
-    this.fft.magnitudes(windowed, this.magnitudes);
+    const bins = Math.max(0, Math.min(activeBins, this.frequencyBinCount));
+    const smoothed = this.smoothed;
+    if (bins > this.lastActiveBins) smoothed.fill(0, this.lastActiveBins, bins);
+    this.lastActiveBins = bins;
+    this.fft.magnitudes(windowed, this.magnitudes, bins);
     const scale = 1 / n;
     const tau = this.smoothingTimeConstant;
     const magnitudes = this.magnitudes;
-    const smoothed = this.smoothed;
     const decibels = this.decibels;
-    for (let k = 0; k < this.frequencyBinCount; k++) {
+    for (let k = 0; k < bins; k++) {
       const magnitude = (magnitudes[k] as number) * scale;
       magnitudes[k] = magnitude;
       let value = tau * (smoothed[k] as number) + (1 - tau) * magnitude;
       // The spec resets a non-finite smoothing state so that one bad block cannot poison the rest.
-      if (!Number.isFinite(value)) value = 0;
+      if (value - value !== 0) value = 0;
       smoothed[k] = value;
       decibels[k] = value === 0 ? -Infinity : 20 * Math.log10(value);
     }

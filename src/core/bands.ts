@@ -40,15 +40,17 @@ export function bandBins(
  *
  * @param decibels - Y[k] in dB.
  * @param sensitivity - δ, dimensionless; the paper's default is 0.5.
- * @param out - Output Ŷ[k], same length as `decibels`.
+ * @param out - Output Ŷ[k], at least `count` long.
+ * @param count - Number of bins to convert, from bin 0; default all of `decibels`.
  * @returns `out`.
  */
 export function applySensitivity(
   decibels: ArrayLike<number>,
   sensitivity: number,
   out: Float64Array,
+  count = decibels.length,
 ): Float64Array {
-  for (let k = 0; k < decibels.length; k++) out[k] = sensitivity + ((decibels[k] as number) + 20) / 140;
+  for (let k = 0; k < count; k++) out[k] = sensitivity + ((decibels[k] as number) + 20) / 140;
   return out;
 }
 
@@ -63,11 +65,7 @@ export function applySensitivity(
  * @param out - Output, one energy per band (bins.length − 1 values).
  * @returns `out`.
  */
-export function bandEnergies(
-  processed: ArrayLike<number>,
-  bins: ArrayLike<number>,
-  out: Float64Array,
-): Float64Array {
+export function bandEnergies(processed: ArrayLike<number>, bins: ArrayLike<number>, out: Float64Array): Float64Array {
   for (let m = 0; m < bins.length - 1; m++) {
     const start = bins[m] as number;
     const end = bins[m + 1] as number;

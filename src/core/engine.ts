@@ -176,10 +176,14 @@ export class LipSyncEngine {
       const untilFrame = this.nextFrameEnd - this.samplesIn;
       const count = Math.min(length - offset, untilFrame);
       let write = this.writeIndex;
-      for (let i = 0; i < count; i++) {
-        const value = samples[offset + i] as number;
-        ring[write] = Number.isFinite(value) ? value : 0;
-        write = write + 1 === size ? 0 : write + 1;
+      let done = 0;
+      while (done < count) {
+        const run = Math.min(count - done, size - write);
+        const from = offset + done;
+        // Non-finite samples are silenced when the analyser reads the ring, not here.
+        for (let i = 0; i < run; i++) ring[write + i] = samples[from + i] as number;
+        done += run;
+        write = write + run === size ? 0 : write + run;
       }
       this.writeIndex = write;
       this.samplesIn += count;

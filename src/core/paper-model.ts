@@ -18,6 +18,7 @@ export class PaperModel {
   /** E[m] of the last frame. */
   readonly energies: Float64Array;
   private sensitivity: number;
+  private decibelBins: number;
 
   /**
    * @param options - Resolved engine options.
@@ -29,7 +30,8 @@ export class PaperModel {
     this.bins = new Int32Array(options.bandEdges.length);
     this.energies = new Float64Array(options.bandEdges.length - 1);
     this.sensitivity = options.sensitivity;
-    bandBins(options.bandEdges, options.vocalTract, options.fftSize, sampleRate, this.bins);
+    this.decibelBins = 0;
+    this.configure(options, sampleRate);
   }
 
   /**
@@ -42,7 +44,15 @@ export class PaperModel {
   update(options: ResolvedOptions, sampleRate: number): void {
     this.analyser.smoothingTimeConstant = options.smoothing;
     this.sensitivity = options.sensitivity;
+    this.configure(options, sampleRate);
+  }
+
+  private configure(options: ResolvedOptions, sampleRate: number): void {
     bandBins(options.bandEdges, options.vocalTract, options.fftSize, sampleRate, this.bins);
+    // Without a spectrum to show, only the bins the bands read need the logarithm.
+    this.decibelBins = options.includeSpectrum
+      ? this.analyser.frequencyBinCount
+      : (this.bins[this.bins.length - 1] as number);
   }
 
   /** Forgets the smoothing state. */
@@ -58,8 +68,8 @@ export class PaperModel {
    * @param out - Weights to write.
    */
   analyse(ring: Float32Array, start: number, out: LipWeights): void {
-    const decibels = this.analyser.analyse(ring, start);
-    applySensitivity(decibels, this.sensitivity, this.processed);
+    const decibels = this.analyser.analyse(ring, start, this.decibelBins);
+    applySensitivity(decibels, this.sensitivity, this.processed, this.decibelBins);
     bandEnergies(this.processed, this.bins, this.energies);
     paperRules(this.energies, out);
   }

@@ -32,7 +32,12 @@ interface Reads {
   spectra: number[][];
 }
 
-async function chromiumReads(samples: Float32Array, sampleRate: number, fftSize: number, smoothing: number): Promise<Reads> {
+async function chromiumReads(
+  samples: Float32Array,
+  sampleRate: number,
+  fftSize: number,
+  smoothing: number,
+): Promise<Reads> {
   return page.evaluate(
     async ({ data, sampleRate, fftSize, smoothing, every }) => {
       const input = Float32Array.from(data);
@@ -104,7 +109,9 @@ function compare(name: string, samples: Float32Array, sampleRate: number, fftSiz
         }
       });
     });
-    console.info(`[analyser parity] ${name} fs=${sampleRate} N=${fftSize} τ=${smoothing}: ${compared} bins, max |Δ| = ${worst.toFixed(5)} dB`);
+    console.info(
+      `[analyser parity] ${name} fs=${sampleRate} N=${fftSize} τ=${smoothing}: ${compared} bins, max |Δ| = ${worst.toFixed(5)} dB`,
+    );
     expect(compared).toBeGreaterThan(4 * chromium.spectra.length);
     expect(worst).toBeLessThanOrEqual(TOLERANCE_DB);
   }, 60_000);

@@ -46,7 +46,8 @@ describe('RealFft', () => {
       const out = new Float64Array(size / 2);
       fft.magnitudes(input, out);
       const reference = naiveMagnitudes(input);
-      for (let k = 0; k < size / 2; k++) expect(Math.abs((out[k] as number) - (reference[k] as number))).toBeLessThan(1e-8 * size);
+      for (let k = 0; k < size / 2; k++)
+        expect(Math.abs((out[k] as number) - (reference[k] as number))).toBeLessThan(1e-8 * size);
     }
   });
 
@@ -111,6 +112,8 @@ describe('SpectrumAnalyser', () => {
     );
     expect(() => new SpectrumAnalyser(MIN_FFT_SIZE / 2)).toThrow(/power of two/);
     expect(() => new SpectrumAnalyser(MAX_FFT_SIZE * 2)).toThrow(/power of two/);
-    expect(() => new SpectrumAnalyser(1024, 1.5)).toThrow('lipsync-live: smoothingTimeConstant must be a number in [0, 1] (got 1.5)');
+    expect(() => new SpectrumAnalyser(1024, 1.5)).toThrow(
+      'lipsync-live: smoothingTimeConstant must be a number in [0, 1] (got 1.5)',
+    );
   });
 });

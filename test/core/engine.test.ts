@@ -9,7 +9,8 @@ function vowel(sampleRate: number, seconds: number, f0 = 200, formants = [800, 1
   for (let h = 1; h * f0 < Math.min(5000, sampleRate / 2); h++) {
     const f = h * f0;
     const gain = formants.reduce((g, formant) => g + 1 / (1 + ((f - formant) / 120) ** 2), 0) / h;
-    for (let i = 0; i < out.length; i++) out[i] = (out[i] as number) + 0.1 * gain * Math.sin((2 * Math.PI * f * i) / sampleRate);
+    for (let i = 0; i < out.length; i++)
+      out[i] = (out[i] as number) + 0.1 * gain * Math.sin((2 * Math.PI * f * i) / sampleRate);
   }
   return out;
 }
@@ -43,7 +44,8 @@ describe('LipSyncEngine timing', () => {
     for (const fs of [8000, 16000, 22050, 44100, 48000, 96000, 192000]) {
       const frames = analyzeBuffer(vowel(fs, 0.5), fs, { preset: 'paper' });
       expect(frames.length).toBe(30);
-      for (const f of frames) for (const w of [f.kiss, f.lipsClosed, f.mouthOpen]) expect(Number.isFinite(w)).toBe(true);
+      for (const f of frames)
+        for (const w of [f.kiss, f.lipsClosed, f.mouthOpen]) expect(Number.isFinite(w)).toBe(true);
       const last = frames.at(-1) as LipSyncFrame;
       expect(last.mouthOpen).toBeGreaterThan(0);
     }
@@ -76,7 +78,8 @@ describe('LipSyncEngine timing', () => {
   });
 
   it('runs every preset', () => {
-    for (const preset of PRESET_NAMES) expect(analyzeBuffer(speech.samples, speech.sampleRate, { preset }).length).toBeGreaterThan(200);
+    for (const preset of PRESET_NAMES)
+      expect(analyzeBuffer(speech.samples, speech.sampleRate, { preset }).length).toBeGreaterThan(200);
   });
 });
 
@@ -133,7 +136,9 @@ describe('option errors', () => {
   });
 
   it('rejects bad sample rates and sample arrays', () => {
-    expect(() => new LipSyncEngine(0)).toThrow('lipsync-live: sampleRate must be a number in [3000, 768000] Hz (got 0)');
+    expect(() => new LipSyncEngine(0)).toThrow(
+      'lipsync-live: sampleRate must be a number in [3000, 768000] Hz (got 0)',
+    );
     expect(() => analyzeBuffer(null as never, 44100)).toThrow(/samples must be/);
   });
 });

@@ -67,20 +67,29 @@ describe('paper preset vs an independent transcription of the authors’ formula
   it.each([
     ['speech-44100.wav', 'paper', 1],
     ['speech-22050.wav', 'paper-male', 0.8],
-  ] as const)('%s with %s: max weight difference ≤ 1e-6', (file, preset, gamma) => {
-    const { samples, sampleRate } = readWav(new URL(`../fixtures/${file}`, import.meta.url));
-    const clip = samples.subarray(0, Math.round(sampleRate * 2.5));
-    const reference = referencePaper(clip, sampleRate, gamma);
-    const frames = analyzeBuffer(clip, sampleRate, { preset });
-    expect(frames.length).toBe(reference.length);
-    let worst = 0;
-    let moving = 0;
-    frames.forEach((frame, i) => {
-      const r = reference[i] as { kiss: number; lipsClosed: number; mouthOpen: number };
-      worst = Math.max(worst, Math.abs(frame.kiss - r.kiss), Math.abs(frame.lipsClosed - r.lipsClosed), Math.abs(frame.mouthOpen - r.mouthOpen));
-      if (r.mouthOpen > 0.05 || r.kiss > 0.05) moving++;
-    });
-    expect(moving).toBeGreaterThan(frames.length / 4);
-    expect(worst).toBeLessThanOrEqual(1e-6);
-  }, 60_000);
+  ] as const)(
+    '%s with %s: max weight difference ≤ 1e-6',
+    (file, preset, gamma) => {
+      const { samples, sampleRate } = readWav(new URL(`../fixtures/${file}`, import.meta.url));
+      const clip = samples.subarray(0, Math.round(sampleRate * 2.5));
+      const reference = referencePaper(clip, sampleRate, gamma);
+      const frames = analyzeBuffer(clip, sampleRate, { preset });
+      expect(frames.length).toBe(reference.length);
+      let worst = 0;
+      let moving = 0;
+      frames.forEach((frame, i) => {
+        const r = reference[i] as { kiss: number; lipsClosed: number; mouthOpen: number };
+        worst = Math.max(
+          worst,
+          Math.abs(frame.kiss - r.kiss),
+          Math.abs(frame.lipsClosed - r.lipsClosed),
+          Math.abs(frame.mouthOpen - r.mouthOpen),
+        );
+        if (r.mouthOpen > 0.05 || r.kiss > 0.05) moving++;
+      });
+      expect(moving).toBeGreaterThan(frames.length / 4);
+      expect(worst).toBeLessThanOrEqual(1e-6);
+    },
+    60_000,
+  );
 });

@@ -65,7 +65,13 @@ describe('paperRules', () => {
 
 describe('presets', () => {
   it('fixes the paper’s parameters', () => {
-    expect(PRESETS.paper).toMatchObject({ sensitivity: 0.5, smoothing: 0.6, vocalTract: 1, fftSize: 1024, frameRate: 60 });
+    expect(PRESETS.paper).toMatchObject({
+      sensitivity: 0.5,
+      smoothing: 0.6,
+      vocalTract: 1,
+      fftSize: 1024,
+      frameRate: 60,
+    });
     expect(PRESETS['paper-male'].vocalTract).toBe(0.8);
     expect(PRESETS.paper.bandEdges).toEqual([0, 500, 700, 3000, 6000]);
   });

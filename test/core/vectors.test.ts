@@ -46,13 +46,25 @@ describe('test vectors', () => {
     const frames = analyzeBuffer(samples, input.sampleRate, { preset: expected.preset, includeEnergies: true });
     expect(frames.map((f) => Math.round(f.time * input.sampleRate))).toEqual(expected.frames.end);
     frames.forEach((frame, i) => {
-      expectClose(frame.energies as Float64Array, expected.frames.energies[i], tolerances['energies'] as number, `energies@${i}`);
-      expectClose([frame.kiss, frame.lipsClosed, frame.mouthOpen], expected.frames.weights[i], tolerances['weights'] as number, `weights@${i}`);
+      expectClose(
+        frame.energies as Float64Array,
+        expected.frames.energies[i],
+        tolerances['energies'] as number,
+        `energies@${i}`,
+      );
+      expectClose(
+        [frame.kiss, frame.lipsClosed, frame.mouthOpen],
+        expected.frames.weights[i],
+        tolerances['weights'] as number,
+        `weights@${i}`,
+      );
     });
 
     const analyser = new SpectrumAnalyser(options.fftSize, options.smoothing);
     const block = new Float64Array(options.fftSize);
-    const picked = new Map<number, Record<string, number[]>>(expected.spectra.map((s: { frame: number }) => [s.frame, s]));
+    const picked = new Map<number, Record<string, number[]>>(
+      expected.spectra.map((s: { frame: number }) => [s.frame, s]),
+    );
     expected.frames.end.forEach((end: number, index: number) => {
       block.fill(0);
       for (let i = 0; i < options.fftSize; i++) {
@@ -62,7 +74,12 @@ describe('test vectors', () => {
       const decibels = analyser.analyse(block);
       const want = picked.get(index);
       if (!want) return;
-      expectClose(analyser.magnitudes, want['magnitudes'] as number[], tolerances['magnitudes'] as number, 'magnitudes');
+      expectClose(
+        analyser.magnitudes,
+        want['magnitudes'] as number[],
+        tolerances['magnitudes'] as number,
+        'magnitudes',
+      );
       expectClose(analyser.smoothed, want['smoothed'] as number[], tolerances['smoothed'] as number, 'smoothed');
       expectClose(decibels, want['decibels'] as number[], tolerances['decibels'] as number, 'decibels');
       const processed = applySensitivity(decibels, options.sensitivity, new Float64Array(decibels.length));
@@ -70,7 +87,12 @@ describe('test vectors', () => {
       const energies = bandEnergies(processed, bins, new Float64Array(bins.length - 1));
       expectClose(energies, want['energies'] as number[], tolerances['energies'] as number, 'energies');
       const w = paperRules(energies, { kiss: 0, lipsClosed: 0, mouthOpen: 0 });
-      expectClose([w.kiss, w.lipsClosed, w.mouthOpen], want['weights'] as number[], tolerances['weights'] as number, 'weights');
+      expectClose(
+        [w.kiss, w.lipsClosed, w.mouthOpen],
+        want['weights'] as number[],
+        tolerances['weights'] as number,
+        'weights',
+      );
     });
   });
 });
