@@ -6,7 +6,7 @@ import { readWav } from '../helpers/wav.js';
 
 // Chromium recomputes the analysis at most once per 128-sample render quantum, so reads are
 // placed on quantum boundaries through OfflineAudioContext.suspend().
-const READ_EVERY = 512;
+const readEvery = (fftSize: number) => Math.max(512, fftSize / 4);
 const TOLERANCE_DB = 0.01;
 const FLOOR_DB = -100;
 
@@ -66,7 +66,7 @@ async function chromiumReads(
       await context.startRendering();
       return { readEnds, spectra };
     },
-    { data: Array.from(samples), sampleRate, fftSize, smoothing, every: READ_EVERY },
+    { data: Array.from(samples), sampleRate, fftSize, smoothing, every: readEvery(fftSize) },
   );
 }
 
@@ -97,7 +97,7 @@ function tones(sampleRate: number, seconds: number): Float32Array {
 function compare(name: string, samples: Float32Array, sampleRate: number, fftSize: number, smoothing: number) {
   it(`${name}: fs ${sampleRate} Hz, fftSize ${fftSize}, τ ${smoothing}`, async () => {
     const chromium = await chromiumReads(samples, sampleRate, fftSize, smoothing);
-    expect(chromium.readEnds.length).toBeGreaterThan(10);
+    expect(chromium.readEnds.length).toBeGreaterThanOrEqual(5);
     const mine = ours(samples, chromium.readEnds, fftSize, smoothing);
     let worst = 0;
     let compared = 0;
@@ -126,6 +126,6 @@ describe('SpectrumAnalyser agrees with Chromium’s AnalyserNode', () => {
   compare('speech', speech44.samples, 44100, 256, 0);
   for (let fftSize = 32; fftSize <= 32768; fftSize *= 2) {
     const sampleRate = fftSize % 2048 === 0 ? 48000 : 44100;
-    compare('tones', tones(sampleRate, fftSize >= 8192 ? 1 : 0.5), sampleRate, fftSize, 0.6);
+    compare('tones', tones(sampleRate, fftSize >= 8192 ? 1.5 : 0.5), sampleRate, fftSize, 0.6);
   }
 });

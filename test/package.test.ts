@@ -1,0 +1,78 @@
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { afterAll, describe, expect, it } from 'vitest';
+
+const root = new URL('../', import.meta.url).pathname;
+const pkg = JSON.parse(readFileSync(join(root, 'package.json'), 'utf8')) as {
+  name: string;
+  exports: Record<string, { types?: string; default?: string } | string>;
+  peerDependencies?: Record<string, string>;
+};
+const scratch = mkdtempSync(join(tmpdir(), 'lipsync-pack-'));
+const npm = (args: string[], cwd: string) =>
+  execFileSync('npm', args, {
+    cwd,
+    encoding: 'utf8',
+    stdio: ['ignore', 'pipe', 'pipe'],
+    env: { ...process.env, npm_config_fund: 'false', npm_config_audit: 'false' },
+  });
+
+afterAll(() => rmSync(scratch, { recursive: true, force: true }));
+
+describe('the packed tarball', () => {
+  it('installs into a scratch project and every entry point imports', () => {
+    const packed = JSON.parse(npm(['pack', '--json', '--pack-destination', scratch], root)) as {
+      filename: string;
+      files: { path: string }[];
+    }[];
+    const info = packed[0];
+    expect(info).toBeDefined();
+    const files = info?.files.map((f) => f.path) ?? [];
+    expect(files.some((f) => f.startsWith('src/') || f.startsWith('test/'))).toBe(false);
+    expect(files).toContain('dist/core/index.js');
+
+    writeFileSync(join(scratch, 'package.json'), JSON.stringify({ name: 'scratch', private: true, type: 'module' }));
+    const peers = Object.keys(pkg.peerDependencies ?? {}).map((name) => {
+      const installed = JSON.parse(readFileSync(join(root, 'node_modules', name, 'package.json'), 'utf8')) as {
+        version: string;
+      };
+      return `${name}@${installed.version}`;
+    });
+    npm(['install', '--prefer-offline', '--no-save', join(scratch, info?.filename ?? ''), ...peers], scratch);
+
+    const entries = Object.entries(pkg.exports).filter(([key]) => key !== './package.json');
+    expect(entries.length).toBeGreaterThanOrEqual(1);
+    for (const [key, target] of entries) {
+      expect(typeof target === 'object' && Object.keys(target)[0]).toBe('types');
+      const specifier = key === '.' ? pkg.name : `${pkg.name}/${key.slice(2)}`;
+      const script = `const m = await import(${JSON.stringify(specifier)}); const names = Object.keys(m); if (names.length === 0) throw new Error('no exports'); console.log(names.length);`;
+      const out = execFileSync(process.execPath, ['--input-type=module', '-e', script], {
+        cwd: scratch,
+        encoding: 'utf8',
+      });
+      expect(Number(out.trim()), specifier).toBeGreaterThan(0);
+    }
+
+    writeFileSync(
+      join(scratch, 'consumer.ts'),
+      `import { analyzeBuffer, type LipSyncFrame } from '${pkg.name}';\nconst frames: LipSyncFrame[] = analyzeBuffer(new Float32Array(4800), 48000);\nexport const open: number = frames[0]?.mouthOpen ?? 0;\n`,
+    );
+    execFileSync(
+      process.execPath,
+      [
+        join(root, 'node_modules/typescript/bin/tsc'),
+        '--noEmit',
+        '--strict',
+        '--module',
+        'nodenext',
+        '--moduleResolution',
+        'nodenext',
+        '--skipLibCheck',
+        'consumer.ts',
+      ],
+      { cwd: scratch, encoding: 'utf8' },
+    );
+  }, 180_000);
+});
