@@ -28,3 +28,19 @@ export {
 } from './options.js';
 export { PaperModel } from './paper-model.js';
 export { LipSyncEngine, analyzeBuffer, copyFrame, type LipSyncFrame, type FrameListener } from './engine.js';
+export {
+  PAPER_RIG,
+  ARKIT_RIG,
+  OCULUS_RIG,
+  VRM_RIG,
+  RIGS,
+  RIG_NAMES,
+  resolveRig,
+  rigChannels,
+  evaluateChannel,
+  applyRig,
+  type RigName,
+  type RigMapping,
+  type RigChannelMapping,
+  type ChannelOf,
+} from './rigs.js';

@@ -1,0 +1,246 @@
+import { LipSyncError } from './errors.js';
+import { clamp01, type LipWeights } from './rules.js';
+
+/**
+ * How one rig channel (a morph target or expression) follows the engine's three weights:
+ * `clamp01(bias + kiss·kiss + lipsClosed·lipsClosed + mouthOpen·mouthOpen)`.
+ *
+ * A clamped linear combination keeps every table plain data that a person can read, edit and
+ * port (the Python twin reads the same numbers). Negative coefficients let one shape suppress
+ * another, e.g. an open "aa" that fades while the lips round; the clamp to [0, 1] makes such a
+ * channel piecewise linear.
+ */
+export interface RigChannelMapping {
+  /** Coefficient of the kiss weight (lip rounding), dimensionless; default 0. */
+  readonly kiss?: number;
+  /** Coefficient of the lips-closed weight (lips pressed), dimensionless; default 0. */
+  readonly lipsClosed?: number;
+  /** Coefficient of the mouth-open weight (jaw opening), dimensionless; default 0. */
+  readonly mouthOpen?: number;
+  /** Constant term added before the clamp, dimensionless; default 0. */
+  readonly bias?: number;
+}
+
+/** A rig: channel name → how that channel follows the three weights. */
+export type RigMapping = Readonly<Record<string, RigChannelMapping>>;
+
+/**
+ * The paper's own three blend shapes (Llorach et al. 2016, Fig. 2), one to one. The built-in
+ * head carries exactly these targets.
+ */
+export const PAPER_RIG = {
+  /** Lips rounded and pushed forward: the /u/ of "food", the /o/ of "go", the /w/ of "we". */
+  kiss: { kiss: 1 },
+  /** Lips pressed together: the /p b m/ of "mum", and the fricatives /s f/ of "fish" that the rule detects. */
+  lipsClosed: { lipsClosed: 1 },
+  /** Jaw and lips opened: every vowel, widest on the /a/ of "father". */
+  mouthOpen: { mouthOpen: 1 },
+} as const satisfies RigMapping;
+/** The type of {@link PAPER_RIG}. */
+export type PAPER_RIG = typeof PAPER_RIG;
+
+/**
+ * Apple ARKit face blend shapes (the 52-name set of `ARFaceAnchor.BlendShapeLocation`, used by
+ * Ready Player Me, VRoid exports with ARKit names, MetaHuman-style rigs and most face-capture
+ * tools). Only the mouth and jaw shapes that speech moves are driven; eyes and brows are left to
+ * the application. Coefficients stay below 1 where a full ARKit shape is far larger than speech
+ * needs (a fully open `jawOpen` is a yawn).
+ */
+export const ARKIT_RIG = {
+  /** Jaw drops: the /a/ of "father" (0.7 at full mouthOpen), less for the /e/ of "bed". */
+  jawOpen: { mouthOpen: 0.7 },
+  /** Lips meet while the jaw is slightly open, so a pressed /m/ in "mama" seals despite the open jaw. */
+  mouthClose: { lipsClosed: 0.3 },
+  /** Lips form an open tube: the /o/ of "go", the /ʃ/ of "shoe". */
+  mouthFunnel: { kiss: 0.5, mouthOpen: 0.2 },
+  /** Lips pursed forward and narrow: the /u/ of "food", the /w/ of "we"; an open jaw loosens it. */
+  mouthPucker: { kiss: 0.8, mouthOpen: -0.2 },
+  /** Left half of the lips pressed together: the /p/ of "pop", the /f/ of "fish". */
+  mouthPressLeft: { lipsClosed: 0.6 },
+  /** Right half of the lips pressed together: the /p/ of "pop", the /f/ of "fish". */
+  mouthPressRight: { lipsClosed: 0.6 },
+  /** Lower lip rolls in under the upper teeth: the /f v/ of "five". */
+  mouthRollLower: { lipsClosed: 0.4 },
+  /** Upper lip rolls in: the /m b/ of "bomb", when the lips are pressed hard. */
+  mouthRollUpper: { lipsClosed: 0.25 },
+  /** Lower lip pulled down (left) to show the lower teeth on open vowels: the /a/ of "cat". */
+  mouthLowerDownLeft: { mouthOpen: 0.3, lipsClosed: -0.3 },
+  /** Lower lip pulled down (right) to show the lower teeth on open vowels: the /a/ of "cat". */
+  mouthLowerDownRight: { mouthOpen: 0.3, lipsClosed: -0.3 },
+  /** Upper lip raised (left) on open vowels: the /æ/ of "cat". */
+  mouthUpperUpLeft: { mouthOpen: 0.2, lipsClosed: -0.2 },
+  /** Upper lip raised (right) on open vowels: the /æ/ of "cat". */
+  mouthUpperUpRight: { mouthOpen: 0.2, lipsClosed: -0.2 },
+  /** Mouth corners pulled sideways (left) when the lips spread instead of rounding: the /i/ of "see". */
+  mouthStretchLeft: { mouthOpen: 0.15, kiss: -0.3 },
+  /** Mouth corners pulled sideways (right) when the lips spread instead of rounding: the /i/ of "see". */
+  mouthStretchRight: { mouthOpen: 0.15, kiss: -0.3 },
+} as const satisfies RigMapping;
+/** The type of {@link ARKIT_RIG}. */
+export type ARKIT_RIG = typeof ARKIT_RIG;
+
+/**
+ * The 15 Oculus (Meta) OVR LipSync visemes, as named on Ready Player Me style avatars. The
+ * three weights cannot tell /t/ from /k/, so the consonant visemes get small, broad shares and
+ * the vowel visemes carry the motion; `viseme_sil` fills in when all three weights rest.
+ */
+export const OCULUS_RIG = {
+  /** Silence, the neutral mouth: 1 when all weights are 0, gone once any weight passes 0.5. */
+  viseme_sil: { bias: 1, kiss: -2, lipsClosed: -2, mouthOpen: -2 },
+  /** Lips pressed for /p b m/: the "p" of "pop". */
+  viseme_PP: { lipsClosed: 0.6, mouthOpen: -0.5 },
+  /** Lower lip against the upper teeth for /f v/: the "f" of "fish". */
+  viseme_FF: { lipsClosed: 0.5, kiss: -0.3 },
+  /** Tongue between the teeth for /θ ð/: the "th" of "think", a slightly open fricative. */
+  viseme_TH: { lipsClosed: 0.2, mouthOpen: 0.15 },
+  /** Tongue on the ridge for /t d/: the "d" of "dog", a half-open mouth. */
+  viseme_DD: { mouthOpen: 0.3, kiss: -0.2 },
+  /** Back of the tongue raised for /k g/: the "k" of "cat", a half-open mouth. */
+  viseme_kk: { mouthOpen: 0.25, kiss: -0.2 },
+  /** Rounded fricative /tʃ dʒ ʃ/: the "ch" of "church", lips pressed and pushed forward. */
+  viseme_CH: { lipsClosed: 0.4, kiss: 0.3 },
+  /** Teeth together, lips spread for /s z/: the "s" of "sun". */
+  viseme_SS: { lipsClosed: 0.7, kiss: -0.4, mouthOpen: -0.2 },
+  /** Nasal /n l/: the "n" of "no", mouth barely open. */
+  viseme_nn: { mouthOpen: 0.2, lipsClosed: 0.1 },
+  /** Slightly rounded /r/: the "r" of "red". */
+  viseme_RR: { kiss: 0.35, mouthOpen: 0.1 },
+  /** Open vowel /a/: the "a" of "father"; rounding turns it into "O". */
+  viseme_aa: { mouthOpen: 1, kiss: -0.6 },
+  /** Mid vowel /e/: the "e" of "bed", open with the lips spread. */
+  viseme_E: { mouthOpen: 0.5, lipsClosed: 0.3, kiss: -0.4 },
+  /** Close front vowel /i/: the "ee" of "see", lips spread and nearly closed. */
+  viseme_I: { lipsClosed: 0.5, mouthOpen: 0.2, kiss: -0.5 },
+  /** Rounded open vowel /o/: the "o" of "go". */
+  viseme_O: { kiss: 0.7, mouthOpen: 0.5 },
+  /** Rounded close vowel /u/: the "oo" of "food", the jaw nearly closed. */
+  viseme_U: { kiss: 1, mouthOpen: -0.4 },
+} as const satisfies RigMapping;
+/** The type of {@link OCULUS_RIG}. */
+export type OCULUS_RIG = typeof OCULUS_RIG;
+
+/**
+ * The five VRM mouth expression presets (`aa ih ou ee oh`, VRM 1.0; VRM 0.x calls them
+ * A I U E O and three-vrm maps them to these names).
+ */
+export const VRM_RIG = {
+  /** Open /a/: the "a" of "father"; fades as the lips round. */
+  aa: { mouthOpen: 1, kiss: -0.6 },
+  /** Close spread /i/: the "ee" of "see"; the pressed-lips weight of fricatives shows as a narrow spread mouth. */
+  ih: { lipsClosed: 0.5, kiss: -0.5 },
+  /** Rounded close /u/: the "oo" of "food". */
+  ou: { kiss: 0.9, mouthOpen: -0.3 },
+  /** Mid spread /e/: the "e" of "bed". */
+  ee: { mouthOpen: 0.4, lipsClosed: 0.3, kiss: -0.4 },
+  /** Rounded open /o/: the "o" of "go". */
+  oh: { kiss: 0.6, mouthOpen: 0.5 },
+} as const satisfies RigMapping;
+/** The type of {@link VRM_RIG}. */
+export type VRM_RIG = typeof VRM_RIG;
+
+/** Every built-in rig table by name. */
+export const RIGS = {
+  paper: PAPER_RIG,
+  arkit: ARKIT_RIG,
+  oculus: OCULUS_RIG,
+  vrm: VRM_RIG,
+} as const satisfies Record<string, RigMapping>;
+/** The type of {@link RIGS}. */
+export type RIGS = typeof RIGS;
+
+/** The name of a built-in rig: `paper`, `arkit`, `oculus` or `vrm`. */
+export type RigName = keyof RIGS;
+
+/** Every built-in rig name, in documentation order. */
+export const RIG_NAMES = Object.keys(RIGS) as RigName[];
+
+/** The channel names of a built-in rig, e.g. `ChannelOf<'vrm'>` is `'aa' | 'ih' | 'ou' | 'ee' | 'oh'`. */
+export type ChannelOf<Rig extends RigName> = keyof RIGS[Rig] & string;
+
+/**
+ * Resolves a rig name to its table; a mapping object passes through after validation.
+ *
+ * @throws LipSyncError (`invalid-rig`) for an unknown name, or a mapping with a coefficient that is not a finite number.
+ */
+export function resolveRig(rig: RigName | RigMapping): RigMapping {
+  if (typeof rig === 'string') {
+    if (!Object.prototype.hasOwnProperty.call(RIGS, rig)) {
+      throw new LipSyncError(`unknown rig "${rig}"; expected one of ${RIG_NAMES.join(', ')}`, 'invalid-rig');
+    }
+    return RIGS[rig];
+  }
+  if (typeof rig !== 'object' || rig === null) {
+    throw new LipSyncError(
+      `a rig must be a rig name or a mapping object, got ${rig === null ? 'null' : typeof rig}`,
+      'invalid-rig',
+    );
+  }
+  for (const [channel, mapping] of Object.entries(rig)) {
+    if (typeof mapping !== 'object' || mapping === null) {
+      throw new LipSyncError(`rig channel "${channel}" must be an object such as { mouthOpen: 1 }`, 'invalid-rig');
+    }
+    for (const key of Object.keys(mapping)) {
+      if (key !== 'kiss' && key !== 'lipsClosed' && key !== 'mouthOpen' && key !== 'bias') {
+        throw new LipSyncError(
+          `rig channel "${channel}" has unknown key "${key}"; expected kiss, lipsClosed, mouthOpen or bias`,
+          'invalid-rig',
+        );
+      }
+      const value = (mapping as Record<string, unknown>)[key];
+      if (typeof value !== 'number' || !Number.isFinite(value)) {
+        throw new LipSyncError(
+          `rig channel "${channel}" key "${key}" must be a finite number, got ${String(value)}`,
+          'invalid-rig',
+        );
+      }
+    }
+  }
+  return rig;
+}
+
+/** The channel names a rig drives, in table order. */
+export function rigChannels(rig: RigName | RigMapping): string[] {
+  return Object.keys(resolveRig(rig));
+}
+
+/**
+ * Evaluates one channel mapping on a set of weights, clamped to [0, 1]. A NaN weight counts as 0.
+ */
+export function evaluateChannel(mapping: RigChannelMapping, weights: LipWeights): number {
+  const kiss = clamp01(weights.kiss);
+  const lipsClosed = clamp01(weights.lipsClosed);
+  const mouthOpen = clamp01(weights.mouthOpen);
+  return clamp01(
+    (mapping.bias ?? 0) +
+      (mapping.kiss ?? 0) * kiss +
+      (mapping.lipsClosed ?? 0) * lipsClosed +
+      (mapping.mouthOpen ?? 0) * mouthOpen,
+  );
+}
+
+/**
+ * Maps the engine's three weights onto every channel of a rig.
+ *
+ * @param weights - The engine's weights, each in [0, 1] (values outside are clamped, NaN counts as 0).
+ * @param rig - A built-in rig name or a custom {@link RigMapping}. A custom mapping is not re-validated on
+ *   every call (that would allocate per frame): check it once with {@link resolveRig}. A non-numeric
+ *   coefficient still cannot leak a NaN, since the clamp maps NaN to 0.
+ * @param out - Receives one value in [0, 1] per channel; reuse it between frames to avoid allocation. Default: a new object.
+ * @returns `out`.
+ * @example
+ * ```ts
+ * const values = applyRig({ kiss: 0, lipsClosed: 0, mouthOpen: 1 }, 'arkit', {});
+ * values.jawOpen; // 0.7
+ * ```
+ */
+export function applyRig(
+  weights: LipWeights,
+  rig: RigName | RigMapping,
+  out: Record<string, number> = {},
+): Record<string, number> {
+  const table = typeof rig === 'string' ? resolveRig(rig) : rig;
+  for (const channel in table) {
+    out[channel] = evaluateChannel(table[channel] as RigChannelMapping, weights);
+  }
+  return out;
+}
