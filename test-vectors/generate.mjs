@@ -158,18 +158,44 @@ for (const size of [32, 1024]) {
   manifest.windows.push(file);
 }
 
-for (const preset of ['paper', 'paper-male']) {
+for (const preset of ['paper', 'paper-male', 'default']) {
   for (const input of inputs) {
     const options = resolveOptions({ preset });
     const { sampleRate, samples } = input;
-    const frames = analyzeBuffer(Float32Array.from(samples), sampleRate, { preset, includeEnergies: true });
+    const frames = analyzeBuffer(Float32Array.from(samples), sampleRate, {
+      preset,
+      includeEnergies: true,
+      includeSpectrum: options.model === 'default',
+    });
     const bins = Array.from(bandBins(options.bandEdges, options.vocalTract, options.fftSize, sampleRate));
-    // Spectrum-level stages for a few frames, recomputed stage by stage through the same chain.
-    const analyser = new SpectrumAnalyser(options.fftSize, options.smoothing);
-    const block = new Float64Array(options.fftSize);
     const picks = new Set(
       Array.from({ length: SPECTRUM_FRAMES }, (_, i) => Math.floor(((i + 1) * frames.length) / (SPECTRUM_FRAMES + 1))),
     );
+    if (options.model === 'default') {
+      const file = `expected/${preset}--${input.name}.json`;
+      const vector = {
+        formatVersion: FORMAT_VERSION,
+        input: `inputs/${input.name}.json`,
+        preset,
+        params: { ...PRESETS[preset] },
+        sampleRate,
+        frames: {
+          end: frames.map((f) => Math.round(f.time * sampleRate)),
+          time: frames.map((f) => f.time),
+          energies: frames.map((f) => Array.from(f.energies)),
+          weights: frames.map((f) => [f.kiss, f.lipsClosed, f.mouthOpen]),
+        },
+        spectra: frames.flatMap((f, index) =>
+          picks.has(index) ? [{ frame: index, powerDb: Array.from(f.spectrum) }] : [],
+        ),
+      };
+      writeFileSync(new URL(file, here), JSON.stringify(vector) + '\n');
+      manifest.expected.push(file);
+      continue;
+    }
+    // Spectrum-level stages for a few frames, recomputed stage by stage through the same chain.
+    const analyser = new SpectrumAnalyser(options.fftSize, options.smoothing);
+    const block = new Float64Array(options.fftSize);
     const spectra = [];
     frames.forEach((frame, index) => {
       const end = Math.round(frame.time * sampleRate);

@@ -1,5 +1,6 @@
 import { LipSyncError } from './errors.js';
 import { PaperModel } from './paper-model.js';
+import { DefaultModel } from './default-model.js';
 import { assertSampleRate, resolveOptions, type LipSyncOptions, type ResolvedOptions } from './options.js';
 import type { LipWeights } from './rules.js';
 
@@ -59,7 +60,7 @@ export class LipSyncEngine {
   /** Sample rate in Hz. */
   readonly sampleRate: number;
   private resolved: ResolvedOptions;
-  private model: PaperModel;
+  private model: PaperModel | DefaultModel;
   private ring: Float32Array;
   private writeIndex = 0;
   private samplesIn = 0;
@@ -77,8 +78,8 @@ export class LipSyncEngine {
     assertSampleRate(sampleRate);
     this.sampleRate = sampleRate;
     this.resolved = resolveOptions(options);
-    this.model = new PaperModel(this.resolved, sampleRate);
-    this.ring = new Float32Array(this.resolved.fftSize);
+    this.model = this.createModel(this.resolved);
+    this.ring = new Float32Array(this.model.historyLength);
     this.attachOutputs();
     this.nextFrameEnd = this.frameEnd(1);
   }
@@ -135,10 +136,10 @@ export class LipSyncEngine {
       next.bandEdges.length !== current.bandEdges.length;
     this.resolved = next;
     if (rebuild) {
-      this.model = new PaperModel(next, this.sampleRate);
-      if (next.fftSize !== current.fftSize) this.resizeRing(next.fftSize);
+      this.model = this.createModel(next);
+      if (this.model.historyLength !== this.ring.length) this.resizeRing(this.model.historyLength);
     } else {
-      this.model.update(next, this.sampleRate);
+      this.model.update(next, this.sampleRate, this.hopSeconds);
     }
     this.attachOutputs();
     if (next.hopSize !== current.hopSize || next.frameRate !== current.frameRate) {
@@ -194,6 +195,13 @@ export class LipSyncEngine {
       }
     }
     return emitted;
+  }
+
+  private createModel(options: ResolvedOptions): PaperModel | DefaultModel {
+    const hop = options.hopSize !== null ? options.hopSize / this.sampleRate : 1 / (options.frameRate as number);
+    return options.model === 'default'
+      ? new DefaultModel(options, this.sampleRate, hop)
+      : new PaperModel(options, this.sampleRate);
   }
 
   private frameEnd(index: number): number {

@@ -20,6 +20,11 @@ export class PaperModel {
   private sensitivity: number;
   private decibelBins: number;
 
+  /** Samples of history the model reads per frame (fftSize). */
+  get historyLength(): number {
+    return this.analyser.fftSize;
+  }
+
   /**
    * @param options - Resolved engine options.
    * @param sampleRate - Sample rate in Hz.
@@ -40,8 +45,10 @@ export class PaperModel {
    *
    * @param options - Resolved options with the same fftSize and band count.
    * @param sampleRate - Sample rate in Hz.
+   * @param hopSeconds - Hop between frames in s; unused, since the paper smooths once per frame whatever the hop.
    */
-  update(options: ResolvedOptions, sampleRate: number): void {
+  update(options: ResolvedOptions, sampleRate: number, hopSeconds?: number): void {
+    if (hopSeconds !== undefined && !(hopSeconds > 0)) return;
     this.analyser.smoothingTimeConstant = options.smoothing;
     this.sensitivity = options.sensitivity;
     this.configure(options, sampleRate);

@@ -1,8 +1,11 @@
 import { PAPER_BAND_EDGES_HZ } from './bands.js';
 
 /** The analysis models the engine can run. */
-export const MODEL_NAMES = ['paper'] as const;
-/** One of {@link MODEL_NAMES}: `paper` is Llorach et al. (2016) as its authors coded it. */
+export const MODEL_NAMES = ['paper', 'default'] as const;
+/**
+ * One of {@link MODEL_NAMES}: `paper` is Llorach et al. (2016) as its authors coded it; `default` is the
+ * project's self-normalising model (see `DefaultModel`).
+ */
 export type ModelName = (typeof MODEL_NAMES)[number];
 
 /** Every parameter of an analysis, as a preset fixes it. */
@@ -26,12 +29,25 @@ export interface PresetParameters {
 /**
  * The named presets.
  *
+ * - `default`: the project's model, which needs no tuning: noise-floor tracking, automatic level, a
+ *   speech gate, 20 ms windows and attack/release smoothing in audio time, 100 frames/s. δ is a level
+ *   trim (0.5 neutral), τ sets the release time as the paper's τ would at 60 frames/s, γ scales its bands;
+ *   fftSize and bandEdges do not apply to it.
  * - `paper`: Llorach et al. (2016) exactly as the authors' code runs in a browser page:
  *   δ 0.5, τ 0.6, γ 1, fftSize 1024, bands [0, 500, 700, 3000, 6000] Hz, one analyser read
  *   (and so one smoothing step) per animation frame at 60 frames/s.
  * - `paper-male`: the same with γ = 0.8, the factor the paper used for male voices.
  */
 export const PRESETS = {
+  default: {
+    model: 'default',
+    sensitivity: 0.5,
+    smoothing: 0.4,
+    vocalTract: 1,
+    fftSize: 1024,
+    frameRate: 100,
+    bandEdges: PAPER_BAND_EDGES_HZ,
+  },
   paper: {
     model: 'paper',
     sensitivity: 0.5,
@@ -59,4 +75,4 @@ export type PresetName = keyof typeof PRESETS;
 export const PRESET_NAMES = Object.keys(PRESETS) as PresetName[];
 
 /** The preset used when none is named. */
-export const DEFAULT_PRESET: PresetName = 'paper';
+export const DEFAULT_PRESET: PresetName = 'default';

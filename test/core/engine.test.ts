@@ -72,7 +72,11 @@ describe('LipSyncEngine timing', () => {
   });
 
   it('attaches energies and the processed spectrum on request', () => {
-    const [frame] = analyzeBuffer(vowel(44100, 0.1), 44100, { includeEnergies: true, includeSpectrum: true });
+    const [frame] = analyzeBuffer(vowel(44100, 0.1), 44100, {
+      preset: 'paper',
+      includeEnergies: true,
+      includeSpectrum: true,
+    });
     expect(frame?.energies).toHaveLength(4);
     expect(frame?.spectrum).toHaveLength(512);
   });
@@ -112,7 +116,7 @@ describe('LipSyncEngine.setOptions', () => {
   });
 
   it('reset() restarts time at zero', () => {
-    const engine = new LipSyncEngine(16000);
+    const engine = new LipSyncEngine(16000, { preset: 'paper' });
     engine.push(new Float32Array(5000), () => undefined);
     engine.reset();
     const times: number[] = [];

@@ -40,10 +40,12 @@ describe('test vectors', () => {
     const input = load(expected.input);
     const samples = Float32Array.from(input.samples as number[]);
     const options = resolveOptions({ preset: expected.preset as PresetName });
-    const bins = bandBins(options.bandEdges, options.vocalTract, options.fftSize, input.sampleRate);
-    expect([...bins]).toEqual(expected.bandBins);
-
-    const frames = analyzeBuffer(samples, input.sampleRate, { preset: expected.preset, includeEnergies: true });
+    const isDefault = options.model === 'default';
+    const frames = analyzeBuffer(samples, input.sampleRate, {
+      preset: expected.preset,
+      includeEnergies: true,
+      includeSpectrum: isDefault,
+    });
     expect(frames.map((f) => Math.round(f.time * input.sampleRate))).toEqual(expected.frames.end);
     frames.forEach((frame, i) => {
       expectClose(
@@ -59,6 +61,15 @@ describe('test vectors', () => {
         `weights@${i}`,
       );
     });
+    if (isDefault) {
+      for (const spectrum of expected.spectra as { frame: number; powerDb: number[] }[]) {
+        const frame = frames[spectrum.frame];
+        expectClose(frame?.spectrum as Float64Array, spectrum.powerDb, tolerances['powerDb'] as number, 'powerDb');
+      }
+      return;
+    }
+    const bins = bandBins(options.bandEdges, options.vocalTract, options.fftSize, input.sampleRate);
+    expect([...bins]).toEqual(expected.bandBins);
 
     const analyser = new SpectrumAnalyser(options.fftSize, options.smoothing);
     const block = new Float64Array(options.fftSize);

@@ -1,0 +1,312 @@
+import { RealFft } from './fft.js';
+import { clamp01, type LipWeights } from './rules.js';
+import type { ResolvedOptions } from './options.js';
+
+/**
+ * The constants of the `default` model, in physical units. They were chosen by measurement on the
+ * evaluation corpus (see the README's "Accuracy" section) and are kept few and round on purpose.
+ */
+export const DEFAULT_MODEL_TUNING = {
+  /** Analysis window (Hann) in ms; zero-padded to the next power of two. */
+  windowMs: 16,
+  /** Band for the jaw (first-formant region) in Hz at γ = 1. */
+  openBand: [700, 2500],
+  /** Low band of the rounding balance in Hz at γ = 1. */
+  lowBand: [300, 900],
+  /** High band of the rounding balance in Hz at γ = 1. */
+  highBand: [1800, 3000],
+  /** Fricative band in Hz at γ = 1 (clamped at Nyquist). */
+  fricativeBand: [3500, 8000],
+  /** Band below the first formant of open vowels, in Hz at γ = 1 (F1 of /i u/, nasal murmur). */
+  f1LowBand: [200, 500],
+  /** Band of the first formant of open vowels, in Hz at γ = 1 (F1 of /a/ ≈ 850 Hz). */
+  f1HighBand: [550, 1100],
+  /** F1 balance (high over low band) where the jaw weight starts rising, in dB. */
+  f1StartDb: -5,
+  /** Span of the F1 balance from jaw weight `f1Floor` to 1, in dB. */
+  f1SpanDb: 20,
+  /** Jaw weight at or below `f1StartDb`: how far a close vowel still opens the mouth. */
+  f1Floor: 0.3,
+  /** Voicing band used for the speech gate and level, in Hz. */
+  speechBand: [250, 4000],
+  /** How fast the noise floor may rise during speech, in dB/s (it falls at once). */
+  floorRiseDbPerS: 3,
+  /** How fast the running speech peak decays, in dB/s (it rises at once). */
+  peakDecayDbPerS: 4,
+  /** Dynamic range mapped onto mouthOpen below the running peak, in dB. */
+  openRangeDb: 30,
+  /** Speech-band level below which a frame counts as digital silence and leaves the floor alone, in dBFS. */
+  digitalSilenceDb: -110,
+  /** Speech peak assumed before any speech is heard (a quiet talker), in dB of band power re full scale. */
+  initialPeakDb: -30,
+  /** How fast the running speech peak decays while the gate is closed, in dB/s. */
+  silentPeakDecayDbPerS: 1,
+  /** Anything this far below the running speech peak is noise, whatever the floor says, in dB. */
+  maxRangeDb: 50,
+  /** The speech gate starts opening this far below the running speech peak, in dB. */
+  relativeGateDb: 35,
+  /** Span over which the relative gate opens fully, in dB. */
+  relativeGateSpanDb: 10,
+  /** SNR over the noise floor where the speech gate starts opening, in dB. */
+  gateLowDb: 6,
+  /** SNR over the noise floor where the speech gate is fully open, in dB. */
+  gateHighDb: 14,
+  /** Time constant of the speaker's running mean rounding balance, in s. */
+  roundMeanS: 0.5,
+  /** Rounding balance above the speaker's mean that starts kiss, in dB. */
+  roundStartDb: 2,
+  /** Span of the rounding balance from kiss 0 to kiss 1, in dB. */
+  roundSpanDb: 8,
+  /** Fricative balance (fricative band over open band) where lipsClosed starts, in dB. */
+  fricativeStartDb: -10,
+  /** Span of the fricative balance from lipsClosed 0 to 1, in dB. */
+  fricativeSpanDb: 15,
+  /** Kiss needs a voiced vowel: it is scaled by the jaw-band level (0–1 over the open range) times this gain. */
+  kissLevelGain: 2,
+  /** Attack time constant as a fraction of the release time constant. */
+  attackRatio: 0.5,
+} as const;
+
+const POWER_EPSILON = 1e-14;
+
+function toDb(power: number): number {
+  return 10 * Math.log10(power + POWER_EPSILON);
+}
+
+function nextPowerOfTwo(value: number): number {
+  let size = 32;
+  while (size < value) size *= 2;
+  return size;
+}
+
+/**
+ * The project's own model (preset `default`): a noise-floor-tracked, self-normalising version of the
+ * paper's band-energy idea that needs no hand tuning. Per frame, on a short Hann window:
+ *
+ * - band powers in dB over the jaw band (F1 region), a low and a high band (rounding) and a fricative band;
+ * - a noise floor per band that falls at once and rises slowly, and a running peak of the jaw band that
+ *   rises at once and decays slowly, so any input level maps to the same range;
+ * - a soft speech gate from the SNR of the voicing band over its floor;
+ * - mouthOpen = jaw-band level within `openRangeDb` below the running peak, times the gate;
+ * - kiss = low-over-high balance above the speaker's running mean, times the gate;
+ * - lipsClosed = fricative-over-jaw balance, times the fricative band's own gate;
+ * - attack/release smoothing with time constants in ms, applied per hop of audio time.
+ */
+export class DefaultModel {
+  /** Samples of history the model reads per frame. */
+  readonly historyLength: number;
+  /** Transform length (window zero-padded). */
+  readonly fftSize: number;
+  /** Power spectrum in dB of the last frame (for plots). */
+  readonly processed: Float64Array;
+  /**
+   * Features of the last frame: [speech SNR dB, jaw level dB below peak, rounding balance dB relative to
+   * the speaker's mean, fricative balance dB, gate 0–1, γ in use].
+   */
+  readonly energies: Float64Array;
+  private readonly fft: RealFft;
+  private readonly window: Float64Array;
+  private readonly input: Float64Array;
+  private readonly magnitudes: Float64Array;
+  private readonly sampleRate: number;
+  private hopSeconds: number;
+  private gamma = 1;
+  private trimDb = 0;
+  private readonly bands = new Int32Array(14);
+  private activeBins = 1;
+  private withSpectrum = false;
+  private attackRate = 1;
+  private releaseRate = 1;
+  private roundMeanRate = 1;
+  private speechFloor = 0;
+  private fricativeFloor = 0;
+  private peak = 0;
+  private openPeak = 0;
+  private lastGate = 0;
+  private framesSeen = 0;
+  private roundMean = 0;
+  private roundMeanReady = false;
+  private primed = false;
+  private smoothOpen = 0;
+  private smoothKiss = 0;
+  private smoothClosed = 0;
+
+  /**
+   * @param options - Resolved engine options.
+   * @param sampleRate - Sample rate in Hz.
+   * @param hopSeconds - Hop between frames in s.
+   */
+  constructor(options: ResolvedOptions, sampleRate: number, hopSeconds: number) {
+    this.sampleRate = sampleRate;
+    this.hopSeconds = hopSeconds;
+    this.historyLength = Math.max(16, Math.round((sampleRate * DEFAULT_MODEL_TUNING.windowMs) / 1000));
+    this.fftSize = nextPowerOfTwo(this.historyLength);
+    this.fft = new RealFft(this.fftSize);
+    this.window = new Float64Array(this.historyLength);
+    for (let n = 0; n < this.historyLength; n++) {
+      this.window[n] = 0.5 - 0.5 * Math.cos((2 * Math.PI * (n + 0.5)) / this.historyLength);
+    }
+    this.input = new Float64Array(this.fftSize);
+    this.magnitudes = new Float64Array(this.fftSize >> 1);
+    this.processed = new Float64Array(this.fftSize >> 1);
+    this.energies = new Float64Array(6);
+    this.update(options, sampleRate, hopSeconds);
+  }
+
+  /**
+   * Applies δ (a level trim: 0.5 is neutral, each 0.1 adds 3 dB), τ (the release time constant, as the
+   * paper's τ at 60 frames/s: −(1/60)/ln τ s) and γ (the band scale).
+   *
+   * @param options - Resolved options.
+   * @param sampleRate - Sample rate in Hz (unchanged).
+   * @param hopSeconds - Hop between frames in s.
+   */
+  update(options: ResolvedOptions, sampleRate: number, hopSeconds: number): void {
+    this.hopSeconds = hopSeconds;
+    this.trimDb = (options.sensitivity - 0.5) * 30;
+    this.withSpectrum = options.includeSpectrum;
+    const releaseS = options.smoothing > 0 ? -1 / 60 / Math.log(options.smoothing) : 0;
+    const attackS = releaseS * DEFAULT_MODEL_TUNING.attackRatio;
+    this.releaseRate = releaseS > 0 ? 1 - Math.exp(-hopSeconds / releaseS) : 1;
+    this.attackRate = attackS > 0 ? 1 - Math.exp(-hopSeconds / attackS) : 1;
+    this.roundMeanRate = 1 - Math.exp(-hopSeconds / DEFAULT_MODEL_TUNING.roundMeanS);
+    this.setGamma(options.vocalTract, sampleRate);
+  }
+
+  private setGamma(gamma: number, sampleRate: number): void {
+    this.gamma = gamma;
+    const binHz = sampleRate / this.fftSize;
+    const last = this.fftSize >> 1;
+    const bin = (hz: number) => Math.min(last, Math.max(1, Math.round(hz / binHz)));
+    const t = DEFAULT_MODEL_TUNING;
+    const edges = [t.openBand, t.lowBand, t.highBand, t.fricativeBand, t.f1LowBand, t.f1HighBand];
+    edges.forEach(([lo, hi], i) => {
+      this.bands[2 * i] = bin(lo * gamma);
+      this.bands[2 * i + 1] = Math.max(bin(hi * gamma), (this.bands[2 * i] as number) + 1);
+    });
+    this.bands[12] = bin(t.speechBand[0]);
+    this.bands[13] = bin(t.speechBand[1]);
+    let top = 0;
+    for (const edge of this.bands) top = Math.max(top, edge);
+    this.activeBins = this.withSpectrum ? last : top;
+  }
+
+  /** Forgets floors, peaks, means and smoothing. */
+  reset(): void {
+    this.primed = false;
+    this.framesSeen = 0;
+    this.roundMeanReady = false;
+    this.smoothOpen = this.smoothKiss = this.smoothClosed = 0;
+  }
+
+  private bandDb(lo: number, hi: number): number {
+    let sum = 0;
+    const m = this.magnitudes;
+    for (let k = lo; k < hi; k++) sum += (m[k] as number) * (m[k] as number);
+    return toDb(sum) + this.trimDb;
+  }
+
+  /**
+   * Analyses the most recent {@link DefaultModel.historyLength} samples.
+   *
+   * @param ring - Circular buffer of exactly historyLength samples.
+   * @param start - Index of the oldest sample in `ring`.
+   * @param out - Weights to write.
+   */
+  analyse(ring: Float32Array, start: number, out: LipWeights): void {
+    const length = this.historyLength;
+    const input = this.input;
+    const window = this.window;
+    const head = length - start;
+    // A non-finite sample (NaN, ±Infinity) is read as silence: x − x is 0 only for finite x.
+    for (let i = 0; i < head; i++) {
+      const x = ring[start + i] as number;
+      input[i] = x - x === 0 ? x * (window[i] as number) : 0;
+    }
+    for (let i = head; i < length; i++) {
+      const x = ring[i - head] as number;
+      input[i] = x - x === 0 ? x * (window[i] as number) : 0;
+    }
+    const m = this.magnitudes;
+    this.fft.magnitudes(input, m, this.activeBins);
+    const scale = 2 / length;
+    for (let k = 0; k < this.activeBins; k++) m[k] = (m[k] as number) * scale;
+
+    const b = this.bands;
+    const openDb = this.bandDb(b[0] as number, b[1] as number);
+    const lowDb = this.bandDb(b[2] as number, b[3] as number);
+    const highDb = this.bandDb(b[4] as number, b[5] as number);
+    const fricativeDb = this.bandDb(b[6] as number, b[7] as number);
+    const f1Balance = this.bandDb(b[10] as number, b[11] as number) - this.bandDb(b[8] as number, b[9] as number);
+    const speechDb = this.bandDb(b[12] as number, b[13] as number);
+
+    const t = DEFAULT_MODEL_TUNING;
+    const dt = this.hopSeconds;
+    this.framesSeen++;
+    // Until the window holds real audio its level is too low and would set the floor too low; digital
+    // silence says nothing about the room's noise either.
+    const filled = this.framesSeen * dt * this.sampleRate >= length;
+    const hasSignal = filled && speechDb > t.digitalSilenceDb + this.trimDb;
+    if (hasSignal && !this.primed) {
+      this.speechFloor = speechDb;
+      this.fricativeFloor = fricativeDb;
+      this.peak = Math.max(speechDb, t.initialPeakDb + this.trimDb);
+      this.openPeak = this.peak - (speechDb - openDb);
+      this.primed = true;
+    }
+    let gate = 0;
+    if (hasSignal) {
+      const decay = t.peakDecayDbPerS * this.lastGate + t.silentPeakDecayDbPerS * (1 - this.lastGate);
+      this.peak = Math.max(speechDb, this.peak - decay * dt);
+      const rise = t.floorRiseDbPerS * dt;
+      this.speechFloor = Math.max(Math.min(speechDb, this.speechFloor + rise), this.peak - t.maxRangeDb);
+      this.fricativeFloor = Math.min(fricativeDb, this.fricativeFloor + rise);
+      const overFloor = clamp01((speechDb - this.speechFloor - t.gateLowDb) / (t.gateHighDb - t.gateLowDb));
+      const belowPeak = clamp01((speechDb - this.peak + t.relativeGateDb) / t.relativeGateSpanDb);
+      gate = Math.min(overFloor, belowPeak);
+      this.openPeak = Math.max(openDb, this.openPeak - t.peakDecayDbPerS * dt * gate);
+    }
+    this.lastGate = gate;
+
+    const jawWeight = t.f1Floor + (1 - t.f1Floor) * clamp01((f1Balance - t.f1StartDb) / t.f1SpanDb);
+    const openLevel = clamp01((openDb - this.openPeak + t.openRangeDb) / t.openRangeDb);
+    const openTarget = openLevel * gate * jawWeight;
+
+    const balance = lowDb - highDb;
+    if (gate > 0.5) {
+      this.roundMean = this.roundMeanReady ? this.roundMean + this.roundMeanRate * (balance - this.roundMean) : balance;
+      this.roundMeanReady = true;
+    }
+    const rounding = balance - this.roundMean;
+    const kissTarget =
+      clamp01((rounding - t.roundStartDb) / t.roundSpanDb) * gate * clamp01(openLevel * t.kissLevelGain);
+
+    const fricativeGate = hasSignal
+      ? clamp01((fricativeDb - this.fricativeFloor - t.gateLowDb) / (t.gateHighDb - t.gateLowDb))
+      : 0;
+    const fricativeBalance = fricativeDb - openDb;
+    const closedTarget = clamp01((fricativeBalance - t.fricativeStartDb) / t.fricativeSpanDb) * fricativeGate * gate;
+
+    this.smoothOpen = this.follow(this.smoothOpen, openTarget);
+    this.smoothKiss = this.follow(this.smoothKiss, kissTarget);
+    this.smoothClosed = this.follow(this.smoothClosed, closedTarget);
+    out.mouthOpen = clamp01(this.smoothOpen);
+    out.kiss = clamp01(this.smoothKiss);
+    out.lipsClosed = clamp01(this.smoothClosed);
+
+    const e = this.energies;
+    e[0] = hasSignal ? speechDb - this.speechFloor : 0;
+    e[1] = openDb - this.openPeak;
+    e[2] = rounding;
+    e[3] = fricativeBalance;
+    e[4] = gate;
+    e[5] = this.gamma;
+    if (this.withSpectrum) {
+      for (let k = 0; k < m.length; k++) this.processed[k] = toDb((m[k] as number) * (m[k] as number));
+    }
+  }
+
+  private follow(previous: number, target: number): number {
+    return previous + (target - previous) * (target > previous ? this.attackRate : this.releaseRate);
+  }
+}

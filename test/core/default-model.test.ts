@@ -1,0 +1,127 @@
+import { describe, expect, it } from 'vitest';
+import { analyzeBuffer, DEFAULT_PRESET, LipSyncEngine, type LipSyncFrame } from '../../src/core/index.js';
+import { readWav } from '../helpers/wav.js';
+
+const speech = readWav(new URL('../fixtures/speech-48000.wav', import.meta.url));
+const speech16 = readWav(new URL('../fixtures/speech-22050.wav', import.meta.url));
+
+function scaled(samples: Float32Array, gainDb: number): Float32Array {
+  const gain = 10 ** (gainDb / 20);
+  return samples.map((x) => x * gain);
+}
+
+function noise(length: number, amplitude: number, seed = 1): Float32Array {
+  let state = seed;
+  return Float32Array.from({ length }, () => {
+    state = (Math.imul(state, 1664525) + 1013904223) >>> 0;
+    return amplitude * (state / 2 ** 31 - 1);
+  });
+}
+
+function holdAt(frames: LipSyncFrame[], times: number[], key: 'mouthOpen' | 'kiss' | 'lipsClosed'): number[] {
+  let i = -1;
+  return times.map((t) => {
+    while (i + 1 < frames.length && (frames[i + 1] as LipSyncFrame).time <= t + 1e-9) i++;
+    return i < 0 ? 0 : (frames[i] as LipSyncFrame)[key];
+  });
+}
+
+function correlation(a: number[], b: number[]): number {
+  const mean = (v: number[]) => v.reduce((s, x) => s + x, 0) / v.length;
+  const ma = mean(a);
+  const mb = mean(b);
+  let num = 0;
+  let da = 0;
+  let db = 0;
+  a.forEach((x, i) => {
+    num += (x - ma) * ((b[i] as number) - mb);
+    da += (x - ma) ** 2;
+    db += ((b[i] as number) - mb) ** 2;
+  });
+  return num / Math.sqrt(da * db);
+}
+
+const grid = (seconds: number) => Array.from({ length: Math.floor(seconds * 100) - 1 }, (_, k) => 0.005 + 0.01 * k);
+
+describe('the default preset', () => {
+  it('is the preset used when none is named', () => {
+    expect(DEFAULT_PRESET).toBe('default');
+    expect(new LipSyncEngine(48000).options.model).toBe('default');
+  });
+
+  it('opens the mouth in speech and rests in digital silence and in steady noise', () => {
+    const frames = analyzeBuffer(speech.samples, speech.sampleRate);
+    expect(Math.max(...frames.map((f) => f.mouthOpen))).toBeGreaterThan(0.6);
+    expect(Math.max(...frames.map((f) => f.kiss))).toBeGreaterThan(0.2);
+    for (const f of analyzeBuffer(new Float32Array(48000), 48000))
+      expect(f).toMatchObject({ kiss: 0, lipsClosed: 0, mouthOpen: 0 });
+    const noisy = analyzeBuffer(noise(48000 * 2, 0.05), 48000);
+    for (const f of noisy.filter((f) => f.time > 0.5)) {
+      expect(f.mouthOpen).toBeLessThan(0.1);
+      expect(f.kiss).toBeLessThan(0.1);
+    }
+  });
+
+  it('maps a quiet and a loud input to the same mouth (automatic level)', () => {
+    const times = grid(4.3);
+    const reference = holdAt(analyzeBuffer(speech.samples, 48000), times, 'mouthOpen');
+    for (const gainDb of [-24, -12, 6]) {
+      const other = holdAt(analyzeBuffer(scaled(speech.samples, gainDb), 48000), times, 'mouthOpen');
+      expect(correlation(reference, other), `${gainDb} dB`).toBeGreaterThan(0.95);
+      const peak = (v: number[]) => Math.max(...v);
+      expect(Math.abs(peak(other) - peak(reference)), `${gainDb} dB`).toBeLessThan(0.1);
+    }
+  });
+
+  it('keeps moving with the speech in noise at 20 dB SNR', () => {
+    const times = grid(4.3);
+    const clean = holdAt(analyzeBuffer(speech.samples, 48000), times, 'mouthOpen');
+    let power = 0;
+    for (const x of speech.samples) power += x * x;
+    const rms = Math.sqrt(power / speech.samples.length);
+    const added = noise(speech.samples.length, rms * 0.1 * Math.sqrt(3), 7);
+    const noisy = speech.samples.map((x, i) => x + (added[i] as number));
+    const withNoise = holdAt(analyzeBuffer(noisy, 48000), times, 'mouthOpen');
+    expect(correlation(clean, withNoise)).toBeGreaterThan(0.85);
+  });
+
+  it('gives the same motion at 100 and 200 frames/s (smoothing in audio time)', () => {
+    const times = grid(4.3);
+    const at100 = holdAt(analyzeBuffer(speech.samples, 48000, { frameRate: 100 }), times, 'mouthOpen');
+    const at200 = holdAt(analyzeBuffer(speech.samples, 48000, { frameRate: 200 }), times, 'mouthOpen');
+    expect(correlation(at100, at200)).toBeGreaterThan(0.95);
+    const mean = (v: number[]) => v.reduce((s, x) => s + x, 0) / v.length;
+    expect(Math.abs(mean(at100) - mean(at200))).toBeLessThan(0.03);
+  });
+
+  it('gives the same motion at 22.05 and 48 kHz', () => {
+    const times = grid(4.3);
+    const low = holdAt(analyzeBuffer(speech16.samples, speech16.sampleRate), times, 'mouthOpen');
+    const high = holdAt(analyzeBuffer(speech.samples, 48000), times, 'mouthOpen');
+    expect(correlation(low, high)).toBeGreaterThan(0.9);
+  });
+
+  it('never yields NaN for non-finite or extreme input', () => {
+    const bad = speech.samples.slice(0, 48000);
+    for (let i = 0; i < bad.length; i += 97) bad[i] = i % 2 ? NaN : Infinity;
+    bad.fill(1e30, 20000, 20100);
+    for (const f of analyzeBuffer(bad, 48000, { includeEnergies: true, includeSpectrum: true })) {
+      for (const w of [f.kiss, f.lipsClosed, f.mouthOpen]) {
+        expect(Number.isFinite(w)).toBe(true);
+        expect(w).toBeGreaterThanOrEqual(0);
+        expect(w).toBeLessThanOrEqual(1);
+      }
+    }
+  });
+
+  it('switches between paper and default while running', () => {
+    const engine = new LipSyncEngine(48000, { preset: 'paper' });
+    const got: number[] = [];
+    engine.push(speech.samples.subarray(0, 48000), (f) => got.push(f.time));
+    engine.setOptions({ preset: 'default' });
+    engine.push(speech.samples.subarray(48000, 96000), (f) => got.push(f.time));
+    expect(engine.options.model).toBe('default');
+    expect(got.length).toBe(60 + 100);
+    expect(got.at(-1)).toBeCloseTo(2, 6);
+  });
+});
