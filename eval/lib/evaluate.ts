@@ -1,0 +1,185 @@
+import { PRESETS, PRESET_NAMES, type LipSyncOptions } from '../../src/core/index.js';
+import type { CorpusItem } from './corpus.js';
+import { engineTrack, volumeBaselineTrack } from './systems.js';
+import {
+  poolScores,
+  scoreItem,
+  type ItemScore,
+  type PooledScore,
+  type Track,
+  type VisemeClass,
+  type VisemeTarget,
+} from './score.js';
+import { addNoise, resample, seedFor, speechPower, speechShapedNoise, whiteNoise } from './variants.js';
+
+/** Vocal-tract factors tried for "paper, best γ per voice". */
+export const GAMMA_GRID = [0.6, 0.7, 0.8, 0.9, 1, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6] as const;
+/** Signal-to-noise ratio of the noisy variants, in dB (speech power over noise power). */
+export const NOISE_SNR_DB = 20;
+
+/** The variants the harness derives from a corpus. */
+export const VARIANT_NAMES = ['orig', '44k1', '48k', 'white20', 'speech20'] as const;
+/** One of {@link VARIANT_NAMES}. */
+export type VariantName = (typeof VARIANT_NAMES)[number];
+
+/** What each variant is. */
+export const VARIANT_DOC: Readonly<Record<VariantName, string>> = {
+  orig: 'the files as they are (the voice’s own rate)',
+  '44k1': 'resampled to 44100 Hz (windowed sinc)',
+  '48k': 'resampled to 48000 Hz (windowed sinc)',
+  white20: `seeded Gaussian white noise at ${NOISE_SNR_DB} dB SNR (speech power over the labelled speech)`,
+  speech20: `seeded speech-shaped noise (the item's long-term spectrum) at ${NOISE_SNR_DB} dB SNR`,
+};
+
+/** Makes one variant of every item; labels are unchanged. */
+export function makeVariant(items: readonly CorpusItem[], variant: VariantName): CorpusItem[] {
+  return items.map((item) => {
+    let { samples, sampleRate } = item;
+    if (variant === '44k1' || variant === '48k') {
+      const rate = variant === '44k1' ? 44100 : 48000;
+      samples = resample(samples, sampleRate, rate);
+      sampleRate = rate;
+    } else if (variant === 'white20' || variant === 'speech20') {
+      const seed = seedFor(`${item.id}/${variant}`);
+      const noise =
+        variant === 'white20'
+          ? whiteNoise(samples.length, seed)
+          : speechShapedNoise(samples, sampleRate, item.labels, seed);
+      samples = addNoise(samples, noise, speechPower(samples, sampleRate, item.labels), NOISE_SNR_DB);
+    }
+    return { ...item, samples, sampleRate, variant, duration: item.duration };
+  });
+}
+
+/** Scores of one system on one set of items, pooled overall and by group. */
+export interface SystemResult {
+  /** System name as printed. */
+  readonly system: string;
+  /** What it is, with its parameters. */
+  readonly description: string;
+  /** Pooled over all items. */
+  readonly pooled: PooledScore;
+  /** Pooled per language, per sex and per voice (keys `lang:en`, `sex:F`, `voice:fslt`). */
+  readonly groups: Record<string, PooledScore>;
+  /** Per item. */
+  readonly items: ItemScore[];
+  /** The chosen γ per voice, for the best-γ system. */
+  readonly gammaPerVoice?: Record<string, number>;
+  /** The track of every item, for plots (not written to JSON). */
+  readonly tracks: Track[];
+}
+
+/** Pools the item scores overall and per language, sex and voice. */
+export function summarise(
+  items: readonly CorpusItem[],
+  scores: ItemScore[],
+): { pooled: PooledScore; groups: Record<string, PooledScore> } {
+  const groups: Record<string, PooledScore> = {};
+  const keysOf = (item: CorpusItem) => [`lang:${item.lang}`, `sex:${item.sex}`, `voice:${item.voice}`];
+  const keys = [...new Set(items.flatMap(keysOf))].sort();
+  for (const key of keys) {
+    groups[key] = poolScores(scores.filter((_, index) => keysOf(items[index] as CorpusItem).includes(key)));
+  }
+  return { pooled: poolScores(scores), groups };
+}
+
+/** Scores tracks (one per item) as one system. */
+export function scoreSystem(
+  system: string,
+  description: string,
+  items: readonly CorpusItem[],
+  tracks: Track[],
+  targets: Readonly<Record<VisemeClass, VisemeTarget>>,
+): SystemResult {
+  const scores = items.map((item, index) => scoreItem(item, tracks[index] as Track, targets));
+  return { system, description, ...summarise(items, scores), items: scores, tracks };
+}
+
+function describeOptions(options: LipSyncOptions): string {
+  const preset = PRESETS[options.preset ?? 'paper'];
+  const gamma = options.vocalTract ?? preset.vocalTract;
+  return `δ ${preset.sensitivity}, τ ${preset.smoothing}, γ ${gamma}, fftSize ${preset.fftSize}, ${preset.frameRate} frames/s`;
+}
+
+/** The engine-based and baseline systems (everything that runs in Node). */
+export function runNodeSystems(
+  items: readonly CorpusItem[],
+  targets: Readonly<Record<VisemeClass, VisemeTarget>>,
+): SystemResult[] {
+  const results: SystemResult[] = [];
+  for (const name of PRESET_NAMES) {
+    const tracks = items.map((item) => engineTrack(item, { preset: name }));
+    results.push(scoreSystem(name, `preset "${name}" (${describeOptions({ preset: name })})`, items, tracks, targets));
+  }
+  const paper = PRESETS.paper;
+  const sameAsPaperAt = (gamma: number) =>
+    PRESET_NAMES.some((name) => {
+      const preset = PRESETS[name];
+      return (
+        preset.model === paper.model &&
+        preset.sensitivity === paper.sensitivity &&
+        preset.smoothing === paper.smoothing &&
+        preset.fftSize === paper.fftSize &&
+        preset.frameRate === paper.frameRate &&
+        preset.vocalTract === gamma &&
+        preset.bandEdges.join() === paper.bandEdges.join()
+      );
+    });
+  const byGamma = new Map<number, { tracks: Track[]; scores: ItemScore[] }>();
+  for (const gamma of GAMMA_GRID) {
+    const tracks = items.map((item) => engineTrack(item, { preset: 'paper', vocalTract: gamma }));
+    byGamma.set(gamma, {
+      tracks,
+      scores: items.map((item, index) => scoreItem(item, tracks[index] as Track, targets)),
+    });
+  }
+  if (!sameAsPaperAt(0.8)) {
+    const { tracks } = byGamma.get(0.8) as { tracks: Track[] };
+    results.push(
+      scoreSystem(
+        'paper γ0.8',
+        `preset "paper" with γ 0.8 (${describeOptions({ preset: 'paper', vocalTract: 0.8 })})`,
+        items,
+        tracks,
+        targets,
+      ),
+    );
+  }
+  const gammaPerVoice: Record<string, number> = {};
+  for (const voice of [...new Set(items.map((item) => item.voice))]) {
+    let best = 1;
+    let bestR = -Infinity;
+    for (const gamma of GAMMA_GRID) {
+      const { scores } = byGamma.get(gamma) as { scores: ItemScore[] };
+      const r = poolScores(scores.filter((_, index) => (items[index] as CorpusItem).voice === voice)).openR;
+      if (r > bestR) {
+        bestR = r;
+        best = gamma;
+      }
+    }
+    gammaPerVoice[voice] = best;
+  }
+  const bestTracks = items.map(
+    (item, index) => (byGamma.get(gammaPerVoice[item.voice] as number) as { tracks: Track[] }).tracks[index] as Track,
+  );
+  results.push({
+    ...scoreSystem(
+      'paper best γ',
+      `preset "paper" with the γ of [${GAMMA_GRID.join(', ')}] that maximises each voice's pooled open_r`,
+      items,
+      bestTracks,
+      targets,
+    ),
+    gammaPerVoice,
+  });
+  results.push(
+    scoreSystem(
+      'volume (ChatVRM)',
+      'peak |x| of the last 2048 samples every 1/60 s, s = 1/(1+e^(−45v+5)), mouthOpen = s if s ≥ 0.1 else 0',
+      items,
+      items.map((item) => volumeBaselineTrack(item)),
+      targets,
+    ),
+  );
+  return results;
+}

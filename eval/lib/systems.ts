@@ -1,0 +1,83 @@
+import { analyzeBuffer, type LipSyncOptions } from '../../src/core/index.js';
+import type { Track } from './score.js';
+
+/** Mono audio to analyse. */
+export interface Audio {
+  /** Sample rate in Hz. */
+  readonly sampleRate: number;
+  /** Samples, full scale ±1. */
+  readonly samples: Float32Array;
+}
+
+/** Runs the project's engine offline ({@link analyzeBuffer}) and returns its frames as a track. */
+export function engineTrack(audio: Audio, options: LipSyncOptions): Track {
+  const frames = analyzeBuffer(audio.samples, audio.sampleRate, options);
+  return {
+    times: Float64Array.from(frames, (f) => f.time),
+    kiss: Float64Array.from(frames, (f) => f.kiss),
+    lipsClosed: Float64Array.from(frames, (f) => f.lipsClosed),
+    mouthOpen: Float64Array.from(frames, (f) => f.mouthOpen),
+  };
+}
+
+/** Update rate of the volume baseline in Hz (one requestAnimationFrame at 60 frames/s). */
+export const VOLUME_BASELINE_RATE_HZ = 60;
+/** Samples the volume baseline looks back over (the AnalyserNode's default fftSize). */
+export const VOLUME_BASELINE_WINDOW = 2048;
+
+/**
+ * The volume mouth of ChatVRM and its forks: every 1/60 s the peak |x| of the last 2048 samples,
+ * s = 1 / (1 + e^(−45·v + 5)), mouthOpen = s where s ≥ 0.1, else 0; kiss and lipsClosed stay 0.
+ * Frame i ends at sample round(i·sampleRate/60); samples before the start count as silence.
+ */
+export function volumeBaselineTrack(audio: Audio): Track {
+  const { samples, sampleRate } = audio;
+  const count = Math.floor((samples.length * VOLUME_BASELINE_RATE_HZ) / sampleRate);
+  const times = new Float64Array(count);
+  const mouthOpen = new Float64Array(count);
+  for (let i = 0; i < count; i++) {
+    const end = Math.round(((i + 1) * sampleRate) / VOLUME_BASELINE_RATE_HZ);
+    let peak = 0;
+    for (let j = Math.max(0, end - VOLUME_BASELINE_WINDOW); j < end; j++)
+      peak = Math.max(peak, Math.abs(samples[j] as number));
+    const s = 1 / (1 + Math.exp(-45 * peak + 5));
+    times[i] = end / sampleRate;
+    mouthOpen[i] = s >= 0.1 ? s : 0;
+  }
+  return { times, kiss: new Float64Array(count), lipsClosed: new Float64Array(count), mouthOpen };
+}
+
+/** The wawa-lipsync visemes (Oculus names) and the three weights each is mapped to. */
+export const WAWA_VISEME_WEIGHTS: Readonly<Record<string, { kiss: number; lipsClosed: number; mouthOpen: number }>> = {
+  // Each viseme takes the corpus target of the class of the phone it is named after (eval/visemes.json).
+  viseme_sil: { kiss: 0, lipsClosed: 0, mouthOpen: 0 }, // silence → sil
+  viseme_PP: { kiss: 0, lipsClosed: 1, mouthOpen: 0 }, // p b m → closed
+  viseme_FF: { kiss: 0, lipsClosed: 0.5, mouthOpen: 0.1 }, // f v → labiodental
+  viseme_TH: { kiss: 0, lipsClosed: 0, mouthOpen: 0.35 }, // th dh → other
+  viseme_DD: { kiss: 0, lipsClosed: 0, mouthOpen: 0.35 }, // t d → other
+  viseme_kk: { kiss: 0, lipsClosed: 0, mouthOpen: 0.35 }, // k g → other
+  viseme_CH: { kiss: 1, lipsClosed: 0, mouthOpen: 0.2 }, // ch jh sh → round
+  viseme_SS: { kiss: 0, lipsClosed: 0, mouthOpen: 0.35 }, // s z → other
+  viseme_nn: { kiss: 0, lipsClosed: 0, mouthOpen: 0.35 }, // n l → other
+  viseme_RR: { kiss: 0, lipsClosed: 0, mouthOpen: 0.35 }, // r → other
+  viseme_aa: { kiss: 0, lipsClosed: 0, mouthOpen: 1 }, // a (father) → open
+  viseme_E: { kiss: 0, lipsClosed: 0, mouthOpen: 1 }, // E (bed) → open
+  viseme_I: { kiss: 0, lipsClosed: 0, mouthOpen: 0.35 }, // I (bit) → other
+  viseme_O: { kiss: 0.5, lipsClosed: 0, mouthOpen: 0.7 }, // O (thought) → open_round
+  viseme_U: { kiss: 1, lipsClosed: 0, mouthOpen: 0.2 }, // u (boot) → round
+};
+
+/** Turns a sequence of wawa-lipsync visemes at frame times (s) into a track. */
+export function wawaTrack(times: readonly number[], visemes: readonly string[]): Track {
+  const weights = visemes.map((name) => {
+    const weight = WAWA_VISEME_WEIGHTS[name];
+    if (!weight) throw new Error(`lipsync-live: unknown wawa-lipsync viseme "${name}"`);
+    return weight;
+  });
+  return {
+    times: Float64Array.from(times),
+    kiss: Float64Array.from(weights, (w) => w.kiss),
+    lipsClosed: Float64Array.from(weights, (w) => w.lipsClosed),
+    mouthOpen: Float64Array.from(weights, (w) => w.mouthOpen),
+  };
+}

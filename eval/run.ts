@@ -1,0 +1,253 @@
+/**
+ * `npm run eval`: scores every system on a phone-labelled corpus and its variants, prints the
+ * tables (Markdown) on stdout, writes eval/results/NAME.json and NAME-mouth.svg. Progress on stderr.
+ *
+ * Options:
+ *   --corpus DIR   corpus folder (default eval/corpus, the committed one)
+ *   --out DIR      results folder (default eval/results)
+ *   --no-wawa      skip wawa-lipsync in Chromium (it plays every file in real time)
+ *   --variants a,b variants to run (default all: orig,44k1,48k,white20,speech20)
+ *   --plot ID      item drawn in the SVG (default: the first item)
+ */
+import { mkdirSync, writeFileSync } from 'node:fs';
+import { basename, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { PRESET_NAMES } from '../src/core/index.js';
+import { EvalError, loadCorpus, readVisemeTable, type CorpusItem } from './lib/corpus.js';
+import {
+  makeVariant,
+  runNodeSystems,
+  scoreSystem,
+  VARIANT_DOC,
+  VARIANT_NAMES,
+  GAMMA_GRID,
+  type SystemResult,
+  type VariantName,
+} from './lib/evaluate.js';
+import { mouthPlotSvg } from './lib/plot.js';
+import { gridLength, gridTargets, holdOnGrid, type PooledScore } from './lib/score.js';
+import { WAWA_VISEME_WEIGHTS } from './lib/systems.js';
+import { runWawa } from './lib/wawa.js';
+
+const EVAL_DIR = fileURLToPath(new URL('.', import.meta.url));
+
+interface Args {
+  corpus: string;
+  out: string;
+  wawa: boolean;
+  variants: VariantName[];
+  plot: string | null;
+}
+
+function parseArgs(argv: string[]): Args {
+  const args: Args = {
+    corpus: join(EVAL_DIR, 'corpus'),
+    out: join(EVAL_DIR, 'results'),
+    wawa: true,
+    variants: [...VARIANT_NAMES],
+    plot: null,
+  };
+  for (let i = 0; i < argv.length; i++) {
+    const flag = argv[i] as string;
+    const value = () => {
+      const next = argv[++i];
+      if (next === undefined) throw new EvalError(`${flag} needs a value`);
+      return next;
+    };
+    if (flag === '--corpus') args.corpus = resolve(value());
+    else if (flag === '--out') args.out = resolve(value());
+    else if (flag === '--no-wawa') args.wawa = false;
+    else if (flag === '--plot') args.plot = value();
+    else if (flag === '--variants') {
+      const names = value().split(',');
+      for (const name of names) {
+        if (!(VARIANT_NAMES as readonly string[]).includes(name)) {
+          throw new EvalError(`unknown variant "${name}" (known: ${VARIANT_NAMES.join(', ')})`);
+        }
+      }
+      args.variants = names as VariantName[];
+    } else
+      throw new EvalError(
+        `unknown option "${flag}" (known: --corpus DIR, --out DIR, --no-wawa, --variants LIST, --plot ID)`,
+      );
+  }
+  if (!args.variants.includes('orig')) args.variants.unshift('orig');
+  return args;
+}
+
+const fixed = (value: number | null, digits = 2) => (value === null ? '–' : value.toFixed(digits));
+const lag = (ms: number) => `${ms > 0 ? '+' : ''}${ms.toFixed(0)} ms`;
+
+function mainTable(
+  results: readonly SystemResult[],
+  pick: (result: SystemResult) => PooledScore = (r) => r.pooled,
+): string {
+  const lines = [
+    '| system | open_r | open_r0 | lag | round_auc | closure | rest | jitter | fricative_auc |',
+    '|---|---|---|---|---|---|---|---|---|',
+  ];
+  for (const result of results) {
+    const p = pick(result);
+    lines.push(
+      `| ${result.system} | ${fixed(p.openR)} | ${fixed(p.openR0)} | ${lag(p.bestLagMs)} | ${fixed(p.roundAuc)} | ${fixed(p.closureRate)} | ${fixed(p.restRate)} | ${fixed(p.jitter)} | ${fixed(p.fricativeAuc)} |`,
+    );
+  }
+  return lines.join('\n');
+}
+
+function groupTable(results: readonly SystemResult[], groups: readonly string[]): string {
+  const lines = [
+    `| system | ${groups.map((g) => `${g} open_r / closure / rest`).join(' | ')} |`,
+    `|---|${groups.map(() => '---').join('|')}|`,
+  ];
+  for (const result of results) {
+    const cells = groups.map((g) => {
+      const p = result.groups[g];
+      return p ? `${fixed(p.openR)} / ${fixed(p.closureRate)} / ${fixed(p.restRate)}` : '–';
+    });
+    lines.push(`| ${result.system} | ${cells.join(' | ')} |`);
+  }
+  return lines.join('\n');
+}
+
+function variantTable(byVariant: ReadonlyMap<VariantName, SystemResult[]>): string {
+  const variants = [...byVariant.keys()];
+  const lines = [
+    `| system | ${variants.map((v) => `${v} open_r / lag / closure / rest / jitter`).join(' | ')} |`,
+    `|---|${variants.map(() => '---').join('|')}|`,
+  ];
+  const systems = (byVariant.get('orig') ?? []).map((r) => r.system);
+  for (const system of systems) {
+    const cells = variants.map((v) => {
+      const result = byVariant.get(v)?.find((r) => r.system === system);
+      if (!result) return '–';
+      const p = result.pooled;
+      return `${fixed(p.openR)} / ${lag(p.bestLagMs)} / ${fixed(p.closureRate)} / ${fixed(p.restRate)} / ${fixed(p.jitter)}`;
+    });
+    lines.push(`| ${system} | ${cells.join(' | ')} |`);
+  }
+  return lines.join('\n');
+}
+
+function forJson(result: SystemResult) {
+  const { tracks: _tracks, items, ...rest } = result;
+  void _tracks;
+  return {
+    ...rest,
+    items: items.map(
+      ({ roundPositives: _a, roundNegatives: _b, fricativePositives: _c, fricativeNegatives: _d, ...score }) => {
+        void [_a, _b, _c, _d];
+        return score;
+      },
+    ),
+  };
+}
+
+async function main(): Promise<void> {
+  const started = Date.now();
+  const args = parseArgs(process.argv.slice(2));
+  const log = (line: string) => process.stderr.write(`eval: ${line}\n`);
+  const visemes = readVisemeTable(join(EVAL_DIR, 'visemes.json'));
+  const corpus = loadCorpus(args.corpus, visemes);
+  const name = basename(args.corpus);
+  log(`${corpus.items.length} items from ${name}, ${corpus.items.reduce((s, i) => s + i.duration, 0).toFixed(1)} s`);
+
+  const byVariant = new Map<VariantName, SystemResult[]>();
+  let origItems: CorpusItem[] = corpus.items;
+  for (const variant of args.variants) {
+    const items = variant === 'orig' ? corpus.items : makeVariant(corpus.items, variant);
+    if (variant === 'orig') origItems = items;
+    byVariant.set(variant, runNodeSystems(items, visemes.targets));
+    log(`${variant}: node systems done (${((Date.now() - started) / 1000).toFixed(1)} s)`);
+  }
+  let wawaContextRate: number | null = null;
+  if (args.wawa) {
+    const { tracks, contextRate } = await runWawa(origItems, log);
+    wawaContextRate = contextRate;
+    const description = `wawa-lipsync 0.0.2 in headless Chromium (AudioContext at ${contextRate} Hz), visemes mapped by WAWA_VISEME_WEIGHTS`;
+    (byVariant.get('orig') as SystemResult[]).push(
+      scoreSystem('wawa-lipsync 0.0.2', description, origItems, tracks, visemes.targets),
+    );
+  }
+  const orig = byVariant.get('orig') as SystemResult[];
+
+  const presetResults = orig.filter((r) => (PRESET_NAMES as readonly string[]).includes(r.system));
+  const bestPreset = presetResults.reduce((best, r) => (r.pooled.openR > best.pooled.openR ? r : best));
+  const plotIndex = args.plot === null ? 0 : origItems.findIndex((item) => item.id === args.plot);
+  if (plotIndex < 0) throw new EvalError(`--plot: no item "${args.plot}" in ${name}`);
+  const plotItem = origItems[plotIndex] as CorpusItem;
+  const n = gridLength(plotItem.duration);
+  const onGrid = (result: SystemResult) => {
+    const track = result.tracks[plotIndex];
+    return track ? holdOnGrid(track.times, track.mouthOpen, n) : new Float64Array(n);
+  };
+  const paper = orig.find((r) => r.system === 'paper') as SystemResult;
+  const series = [
+    { label: 'target jaw', colour: '#222', values: gridTargets(plotItem, visemes.targets).jaw, steps: true },
+    { label: 'paper mouthOpen', colour: '#d62728', values: onGrid(paper) },
+  ];
+  if (bestPreset.system !== 'paper')
+    series.push({ label: `${bestPreset.system} mouthOpen`, colour: '#1f77b4', values: onGrid(bestPreset) });
+  const svg = mouthPlotSvg(
+    `${plotItem.id} “${plotItem.text}” (${plotItem.voice}, ${plotItem.sampleRate} Hz)`,
+    plotItem.duration,
+    plotItem.labels,
+    series,
+  );
+
+  mkdirSync(args.out, { recursive: true });
+  const svgName = `${name}-mouth.svg`;
+  writeFileSync(join(args.out, svgName), svg);
+  const groups = Object.keys(paper.groups).filter((g) => g.startsWith('lang:') || g.startsWith('sex:'));
+  const report = {
+    format: 'lipsync-live-eval',
+    version: 1,
+    corpus: name,
+    command: `npm run eval --${args.corpus === join(EVAL_DIR, 'corpus') ? '' : ` --corpus ${name}`}${args.wawa ? '' : ' --no-wawa'}`,
+    items: origItems.map(({ id, lang, sex, voice, sampleRate, duration, phoneSetName }) => ({
+      id,
+      lang,
+      sex,
+      voice,
+      sampleRate,
+      duration,
+      phoneSet: phoneSetName,
+    })),
+    gammaGrid: GAMMA_GRID,
+    variants: Object.fromEntries(args.variants.map((v) => [v, VARIANT_DOC[v]])),
+    wawa: args.wawa ? { contextRate: wawaContextRate, visemeWeights: WAWA_VISEME_WEIGHTS } : null,
+    bestPreset: bestPreset.system,
+    plot: { item: plotItem.id, file: svgName },
+    results: Object.fromEntries([...byVariant].map(([variant, results]) => [variant, results.map(forJson)])),
+  };
+  writeFileSync(join(args.out, `${name}.json`), JSON.stringify(report, null, 1) + '\n');
+
+  const out: string[] = [];
+  out.push(
+    `## ${name}: ${origItems.length} items, ${origItems.reduce((s, i) => s + i.duration, 0).toFixed(1)} s (pooled, original files)`,
+    '',
+    mainTable(orig),
+    '',
+  );
+  const best = orig.find((r) => r.gammaPerVoice);
+  if (best?.gammaPerVoice)
+    out.push(
+      `paper best γ per voice: ${Object.entries(best.gammaPerVoice)
+        .map(([v, g]) => `${v} ${g}`)
+        .join(', ')}`,
+      '',
+    );
+  out.push('### By language and sex (open_r / closure / rest)', '', groupTable(orig, groups), '');
+  if (byVariant.size > 1)
+    out.push('### Variants (open_r / lag / closure / rest / jitter)', '', variantTable(byVariant), '');
+  out.push(
+    `Results: ${join(args.out, `${name}.json`)}; plot: ${join(args.out, svgName)} (${((Date.now() - started) / 1000).toFixed(0)} s)`,
+  );
+  process.stdout.write(out.join('\n') + '\n');
+}
+
+main().catch((error: unknown) => {
+  const message = error instanceof Error ? error.message : String(error);
+  process.stderr.write(`${message.startsWith('lipsync-live: ') ? message : `lipsync-live: eval failed: ${message}`}\n`);
+  process.exit(1);
+});
