@@ -8,6 +8,8 @@
  *   --no-wawa      skip wawa-lipsync in Chromium (it plays every file in real time)
  *   --variants a,b variants to run (default all: orig,44k1,48k,white20,speech20)
  *   --plot ID      item drawn in the SVG (default: the first item)
+ *   --write-thresholds  only measure every preset on the committed corpus and rewrite
+ *                  eval/baseline-thresholds.json (the regression floor of the tests)
  */
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { basename, join, resolve } from 'node:path';
@@ -24,10 +26,11 @@ import {
   type SystemResult,
   type VariantName,
 } from './lib/evaluate.js';
-import { mouthPlotSvg } from './lib/plot.js';
+import { mouthPlotSvg, type PlotSeries } from './lib/plot.js';
 import { gridLength, gridTargets, holdOnGrid, type PooledScore } from './lib/score.js';
 import { WAWA_VISEME_WEIGHTS } from './lib/systems.js';
 import { runWawa } from './lib/wawa.js';
+import { buildThresholdsFile } from './lib/regression.js';
 
 const EVAL_DIR = fileURLToPath(new URL('.', import.meta.url));
 
@@ -37,6 +40,7 @@ interface Args {
   wawa: boolean;
   variants: VariantName[];
   plot: string | null;
+  writeThresholds: boolean;
 }
 
 function parseArgs(argv: string[]): Args {
@@ -46,6 +50,7 @@ function parseArgs(argv: string[]): Args {
     wawa: true,
     variants: [...VARIANT_NAMES],
     plot: null,
+    writeThresholds: false,
   };
   for (let i = 0; i < argv.length; i++) {
     const flag = argv[i] as string;
@@ -57,6 +62,7 @@ function parseArgs(argv: string[]): Args {
     if (flag === '--corpus') args.corpus = resolve(value());
     else if (flag === '--out') args.out = resolve(value());
     else if (flag === '--no-wawa') args.wawa = false;
+    else if (flag === '--write-thresholds') args.writeThresholds = true;
     else if (flag === '--plot') args.plot = value();
     else if (flag === '--variants') {
       const names = value().split(',');
@@ -68,7 +74,7 @@ function parseArgs(argv: string[]): Args {
       args.variants = names as VariantName[];
     } else
       throw new EvalError(
-        `unknown option "${flag}" (known: --corpus DIR, --out DIR, --no-wawa, --variants LIST, --plot ID)`,
+        `unknown option "${flag}" (known: --corpus DIR, --out DIR, --no-wawa, --variants LIST, --plot ID, --write-thresholds)`,
       );
   }
   if (!args.variants.includes('orig')) args.variants.unshift('orig');
@@ -148,6 +154,12 @@ async function main(): Promise<void> {
   const args = parseArgs(process.argv.slice(2));
   const log = (line: string) => process.stderr.write(`eval: ${line}\n`);
   const visemes = readVisemeTable(join(EVAL_DIR, 'visemes.json'));
+  if (args.writeThresholds) {
+    const file = buildThresholdsFile(loadCorpus(join(EVAL_DIR, 'corpus'), visemes).items, visemes);
+    writeFileSync(join(EVAL_DIR, 'baseline-thresholds.json'), JSON.stringify(file, null, 2) + '\n');
+    log(`wrote eval/baseline-thresholds.json for ${Object.keys(file.presets).join(', ')}`);
+    return;
+  }
   const corpus = loadCorpus(args.corpus, visemes);
   const name = basename(args.corpus);
   log(`${corpus.items.length} items from ${name}, ${corpus.items.reduce((s, i) => s + i.duration, 0).toFixed(1)} s`);
@@ -182,12 +194,24 @@ async function main(): Promise<void> {
     return track ? holdOnGrid(track.times, track.mouthOpen, n) : new Float64Array(n);
   };
   const paper = orig.find((r) => r.system === 'paper') as SystemResult;
-  const series = [
+  const paperBestGamma = orig.find((r) => r.gammaPerVoice) as SystemResult;
+  const series: PlotSeries[] = [
     { label: 'target jaw', colour: '#222', values: gridTargets(plotItem, visemes.targets).jaw, steps: true },
     { label: 'paper mouthOpen', colour: '#d62728', values: onGrid(paper) },
   ];
-  if (bestPreset.system !== 'paper')
-    series.push({ label: `${bestPreset.system} mouthOpen`, colour: '#1f77b4', values: onGrid(bestPreset) });
+  if (bestPreset.system !== 'paper') {
+    series.push({
+      label: `${bestPreset.system} mouthOpen (best preset)`,
+      colour: '#1f77b4',
+      values: onGrid(bestPreset),
+    });
+  }
+  series.push({
+    label: `paper γ ${paperBestGamma.gammaPerVoice?.[plotItem.voice]} (best for ${plotItem.voice}) mouthOpen`,
+    colour: '#2ca02c',
+    values: onGrid(paperBestGamma),
+    dash: '5 3',
+  });
   const svg = mouthPlotSvg(
     `${plotItem.id} “${plotItem.text}” (${plotItem.voice}, ${plotItem.sampleRate} Hz)`,
     plotItem.duration,

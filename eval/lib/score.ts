@@ -238,7 +238,7 @@ export interface ItemScore {
   readonly restTotal: number;
   /** Share at rest, or null. */
   readonly restRate: number | null;
-  /** Mean |Δ mouthOpen| per step in speech over the same for the target jaw, or null. */
+  /** Mean |Δ mouthOpen| over grid steps that end on a speech frame, over the same for the target jaw, or null. */
   readonly jitter: number | null;
   /** lipsClosed on fricative frames. */
   readonly fricativePositives: number[];
@@ -311,7 +311,8 @@ export function scoreItem(
       }
     } else {
       lastSpeechEnd = phone.end;
-      if (k > 0 && phoneAt(k - 1).viseme !== 'sil') {
+      // A step counts as speech when it ends on a speech frame (so the jump out of a pause counts too).
+      if (k > 0) {
         speechSteps++;
         speechStepsPredicted += Math.abs(at(open, k, 0) - at(open, k - 1, 0));
         speechStepsTarget += Math.abs((grid.jaw[k] as number) - (grid.jaw[k - 1] as number));
