@@ -227,7 +227,10 @@ async function main(): Promise<void> {
     format: 'lipsync-live-eval',
     version: 1,
     corpus: name,
-    command: `npm run eval --${args.corpus === join(EVAL_DIR, 'corpus') ? '' : ` --corpus ${name}`}${args.wawa ? '' : ' --no-wawa'}`,
+    // Absolute paths are cut to their last part: results carry no machine-specific paths.
+    command: ['npm run eval', ...process.argv.slice(2).map((arg) => (arg.startsWith('/') ? `…/${basename(arg)}` : arg))]
+      .join(' ')
+      .replace('npm run eval ', 'npm run eval -- '),
     items: origItems.map(({ id, lang, sex, voice, sampleRate, duration, phoneSetName }) => ({
       id,
       lang,

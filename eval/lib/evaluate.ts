@@ -12,8 +12,13 @@ import {
 } from './score.js';
 import { addNoise, resample, seedFor, speechPower, speechShapedNoise, whiteNoise } from './variants.js';
 
-/** Vocal-tract factors tried for "paper, best γ per voice". */
-export const GAMMA_GRID = [0.6, 0.7, 0.8, 0.9, 1, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6] as const;
+/**
+ * Vocal-tract factors tried for "paper, best γ per voice": ±40 % around the paper's female value,
+ * the range a user tuning by hand would try. Larger γ keep raising open_r on 16 kHz voices only
+ * because the subtracted top band moves up against Nyquist, where synthetic speech has almost no
+ * energy, which is no vocal-tract fit.
+ */
+export const GAMMA_GRID = [0.6, 0.7, 0.8, 0.9, 1, 1.1, 1.2, 1.3, 1.4] as const;
 /** Signal-to-noise ratio of the noisy variants, in dB (speech power over noise power). */
 export const NOISE_SNR_DB = 20;
 
