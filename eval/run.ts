@@ -156,7 +156,10 @@ async function main(): Promise<void> {
   const visemes = readVisemeTable(join(EVAL_DIR, 'visemes.json'));
   if (args.writeThresholds) {
     const file = buildThresholdsFile(loadCorpus(join(EVAL_DIR, 'corpus'), visemes).items, visemes);
-    writeFileSync(join(EVAL_DIR, 'baseline-thresholds.json'), JSON.stringify(file, null, 2) + '\n');
+    writeFileSync(
+      join(EVAL_DIR, 'baseline-thresholds.json'),
+      JSON.stringify(file, null, 2).replace(/\[\s+([-\d.]+),\s+([-\d.]+)\s+\]/g, '[$1, $2]') + '\n',
+    );
     log(`wrote eval/baseline-thresholds.json for ${Object.keys(file.presets).join(', ')}`);
     return;
   }
