@@ -250,7 +250,10 @@ async function main(): Promise<void> {
     plot: { item: plotItem.id, file: svgName },
     results: Object.fromEntries([...byVariant].map(([variant, results]) => [variant, results.map(forJson)])),
   };
-  writeFileSync(join(args.out, `${name}.json`), JSON.stringify(report, null, 1) + '\n');
+  // Four decimals are far below any difference the metrics can resolve and keep the file small.
+  const rounded = (_key: string, value: unknown) =>
+    typeof value === 'number' && !Number.isInteger(value) ? Math.round(value * 1e4) / 1e4 : value;
+  writeFileSync(join(args.out, `${name}.json`), JSON.stringify(report, rounded, 1) + '\n');
 
   const out: string[] = [];
   out.push(
