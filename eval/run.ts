@@ -166,6 +166,8 @@ async function main(): Promise<void> {
   const corpus = loadCorpus(args.corpus, visemes);
   const name = basename(args.corpus);
   log(`${corpus.items.length} items from ${name}, ${corpus.items.reduce((s, i) => s + i.duration, 0).toFixed(1)} s`);
+  const plotIndex = args.plot === null ? 0 : corpus.items.findIndex((item) => item.id === args.plot);
+  if (plotIndex < 0) throw new EvalError(`--plot: no item "${args.plot}" in ${name}`);
 
   const byVariant = new Map<VariantName, SystemResult[]>();
   let origItems: CorpusItem[] = corpus.items;
@@ -188,8 +190,6 @@ async function main(): Promise<void> {
 
   const presetResults = orig.filter((r) => (PRESET_NAMES as readonly string[]).includes(r.system));
   const bestPreset = presetResults.reduce((best, r) => (r.pooled.openR > best.pooled.openR ? r : best));
-  const plotIndex = args.plot === null ? 0 : origItems.findIndex((item) => item.id === args.plot);
-  if (plotIndex < 0) throw new EvalError(`--plot: no item "${args.plot}" in ${name}`);
   const plotItem = origItems[plotIndex] as CorpusItem;
   const n = gridLength(plotItem.duration);
   const onGrid = (result: SystemResult) => {
