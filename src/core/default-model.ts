@@ -51,12 +51,10 @@ export const DEFAULT_MODEL_TUNING = {
   gateLowDb: 6,
   /** SNR over the noise floor where the speech gate is fully open, in dB. */
   gateHighDb: 14,
-  /** Time constant of the speaker's running mean rounding balance, in s. */
-  roundMeanS: 0.5,
-  /** Rounding balance above the speaker's mean that starts kiss, in dB. */
-  roundStartDb: 2,
+  /** Rounding balance (low band over high band) where kiss starts, in dB: the median of unrounded vowels. */
+  roundStartDb: 20,
   /** Span of the rounding balance from kiss 0 to kiss 1, in dB. */
-  roundSpanDb: 8,
+  roundSpanDb: 12,
   /** Fricative balance (fricative band over open band) where lipsClosed starts, in dB. */
   fricativeStartDb: -10,
   /** Span of the fricative balance from lipsClosed 0 to 1, in dB. */
@@ -80,17 +78,20 @@ function nextPowerOfTwo(value: number): number {
 }
 
 /**
- * The project's own model (preset `default`): a noise-floor-tracked, self-normalising version of the
- * paper's band-energy idea that needs no hand tuning. Per frame, on a short Hann window:
+ * The project's own model (preset `default`): the paper's band-energy idea made self-normalising so that
+ * it needs no hand tuning. Per frame, on a 16 ms Hann window (power spectrum, no temporal smoothing):
  *
- * - band powers in dB over the jaw band (F1 region), a low and a high band (rounding) and a fricative band;
- * - a noise floor per band that falls at once and rises slowly, and a running peak of the jaw band that
- *   rises at once and decays slowly, so any input level maps to the same range;
- * - a soft speech gate from the SNR of the voicing band over its floor;
- * - mouthOpen = jaw-band level within `openRangeDb` below the running peak, times the gate;
- * - kiss = low-over-high balance above the speaker's running mean, times the gate;
- * - lipsClosed = fricative-over-jaw balance, times the fricative band's own gate;
- * - attack/release smoothing with time constants in ms, applied per hop of audio time.
+ * - band powers in dB: jaw band 0.7–2.5 kHz (F1 region above the voicing band), rounding bands
+ *   0.3–0.9 and 1.8–3 kHz, F1 bands 0.2–0.5 and 0.55–1.1 kHz, fricative band 3.5–8 kHz, speech band 0.25–4 kHz;
+ * - a noise floor that falls at once and rises slowly, and a running speech peak that rises at once and
+ *   decays slowly, so any input level maps to the same mouth range (δ becomes a trim);
+ * - a soft speech gate: open when the speech band is well above its floor and within 35 dB of the peak;
+ * - mouthOpen = jaw-band level within 30 dB of its running peak × a first-formant weight (open vowels have
+ *   a high F1) × the gate;
+ * - kiss = the low-over-high rounding balance (rounding lowers F2) × the gate × a little jaw-band level;
+ * - lipsClosed = fricative-over-jaw balance × the fricative band's own gate × the speech gate;
+ * - attack/release smoothing with time constants in seconds, applied per hop of audio time, so any
+ *   frame rate gives the same motion (τ keeps the paper's meaning at 60 frames/s).
  */
 export class DefaultModel {
   /** Samples of history the model reads per frame. */
@@ -100,8 +101,7 @@ export class DefaultModel {
   /** Power spectrum in dB of the last frame (for plots). */
   readonly processed: Float64Array;
   /**
-   * Features of the last frame: [speech SNR dB, jaw level dB below peak, rounding balance dB relative to
-   * the speaker's mean, fricative balance dB, gate 0–1, γ in use].
+   * Features of the last frame: [speech SNR dB, jaw level dB below peak, rounding balance dB, fricative balance dB, gate 0–1, γ in use].
    */
   readonly energies: Float64Array;
   private readonly fft: RealFft;
@@ -117,15 +117,12 @@ export class DefaultModel {
   private withSpectrum = false;
   private attackRate = 1;
   private releaseRate = 1;
-  private roundMeanRate = 1;
   private speechFloor = 0;
   private fricativeFloor = 0;
   private peak = 0;
   private openPeak = 0;
   private lastGate = 0;
   private framesSeen = 0;
-  private roundMean = 0;
-  private roundMeanReady = false;
   private primed = false;
   private smoothOpen = 0;
   private smoothKiss = 0;
@@ -169,7 +166,6 @@ export class DefaultModel {
     const attackS = releaseS * DEFAULT_MODEL_TUNING.attackRatio;
     this.releaseRate = releaseS > 0 ? 1 - Math.exp(-hopSeconds / releaseS) : 1;
     this.attackRate = attackS > 0 ? 1 - Math.exp(-hopSeconds / attackS) : 1;
-    this.roundMeanRate = 1 - Math.exp(-hopSeconds / DEFAULT_MODEL_TUNING.roundMeanS);
     this.setGamma(options.vocalTract, sampleRate);
   }
 
@@ -195,7 +191,6 @@ export class DefaultModel {
   reset(): void {
     this.primed = false;
     this.framesSeen = 0;
-    this.roundMeanReady = false;
     this.smoothOpen = this.smoothKiss = this.smoothClosed = 0;
   }
 
@@ -272,12 +267,9 @@ export class DefaultModel {
     const openLevel = clamp01((openDb - this.openPeak + t.openRangeDb) / t.openRangeDb);
     const openTarget = openLevel * gate * jawWeight;
 
-    const balance = lowDb - highDb;
-    if (gate > 0.5) {
-      this.roundMean = this.roundMeanReady ? this.roundMean + this.roundMeanRate * (balance - this.roundMean) : balance;
-      this.roundMeanReady = true;
-    }
-    const rounding = balance - this.roundMean;
+    // Rounding lowers F2 (and F3): energy moves from 1.8–3 kHz down to 0.3–0.9 kHz. The balance is a level
+    // ratio, so it needs no per-speaker calibration; its spread across voices is small next to its vowel contrast.
+    const rounding = lowDb - highDb;
     const kissTarget =
       clamp01((rounding - t.roundStartDb) / t.roundSpanDb) * gate * clamp01(openLevel * t.kissLevelGain);
 
