@@ -74,6 +74,13 @@ for (let offset = 0; offset < audio.length; offset += 4096)
 const offlineMs = ms(t0, now());
 const realTime = audio.length / 44100 / (offlineMs / 1000);
 
+const t1 = now();
+const defaultEngine = new LipSyncEngine(44100, { preset: 'default' });
+let defaultFrames = 0;
+for (let offset = 0; offset < audio.length; offset += 4096) defaultEngine.push(audio.subarray(offset, offset + 4096), () => defaultFrames++);
+const defaultMs = ms(t1, now());
+const defaultRealTime = audio.length / 44100 / (defaultMs / 1000);
+
 const gc = globalThis.gc;
 const heapEngine = new LipSyncEngine(44100, {
   preset: 'paper',
@@ -100,6 +107,8 @@ const result = {
   frameOverFft: median(ratios),
   frameOverFftGoal: 1.5,
   offlineTimesRealTime: realTime,
+  defaultOfflineTimesRealTime: defaultRealTime,
+  defaultFrameMicroseconds: (defaultMs * 1000) / defaultFrames,
   heapGrowthBytesOver1e5Frames: gc ? after - before : null,
   heapGrowthGoal: 0,
 };
@@ -107,6 +116,9 @@ console.log(`engine: one analysis frame (paper, fftSize 1024)  ${result.frameMic
 console.log(`engine: one bare fft.js 1024-point realTransform   ${result.fftMicroseconds.toFixed(2)} µs`);
 console.log(`engine: frame / FFT                                 ${result.frameOverFft.toFixed(2)}  (goal ≤ 1.5)`);
 console.log(`engine: offline throughput (paper, 60 fps, 60 s)    ${result.offlineTimesRealTime.toFixed(0)}× real time`);
+console.log(
+  `engine: offline throughput (default, 100 fps, 60 s)  ${result.defaultOfflineTimesRealTime.toFixed(0)}× real time (${result.defaultFrameMicroseconds.toFixed(2)} µs per frame)`,
+);
 console.log(
   `engine: heap growth over 1e5 frames                 ${gc ? `${result.heapGrowthBytesOver1e5Frames} bytes` : 'n/a (run node with --expose-gc)'}  (goal 0)`,
 );
