@@ -77,7 +77,8 @@ const realTime = audio.length / 44100 / (offlineMs / 1000);
 const t1 = now();
 const defaultEngine = new LipSyncEngine(44100, { preset: 'default' });
 let defaultFrames = 0;
-for (let offset = 0; offset < audio.length; offset += 4096) defaultEngine.push(audio.subarray(offset, offset + 4096), () => defaultFrames++);
+for (let offset = 0; offset < audio.length; offset += 4096)
+  defaultEngine.push(audio.subarray(offset, offset + 4096), () => defaultFrames++);
 const defaultMs = ms(t1, now());
 const defaultRealTime = audio.length / 44100 / (defaultMs / 1000);
 
