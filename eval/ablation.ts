@@ -19,6 +19,7 @@ const ABLATIONS: readonly { name: string; overrides: Partial<Record<keyof typeof
   { name: 'no first-formant weight', overrides: { f1Floor: 1 } },
   { name: 'no relative gate (peak assumption, 35 dB rule)', overrides: { initialPeakDb: -200, relativeGateDb: 200 } },
   { name: 'no noise-floor gate', overrides: { gateLowDb: -200, gateHighDb: -190 } },
+  { name: 'kiss without the jaw-band level factor', overrides: { kissLevelGain: 0 } },
   { name: '32 ms window instead of 16 ms', overrides: { windowMs: 32 } },
 ];
 

@@ -59,6 +59,11 @@ export const DEFAULT_MODEL_TUNING = {
   fricativeStartDb: -10,
   /** Span of the fricative balance from lipsClosed 0 to 1, in dB. */
   fricativeSpanDb: 15,
+  /**
+   * Kiss also needs some jaw-band level (a voiced vowel, not a nasal murmur before speech): it is scaled by
+   * the jaw-band level (0–1 over the open range) times this gain, clamped to 1; 0 switches the factor off.
+   */
+  kissLevelGain: 2,
   /** Attack time constant as a fraction of the release time constant. */
   attackRatio: 0.5,
 } as const;
@@ -86,7 +91,7 @@ function nextPowerOfTwo(value: number): number {
  * - a soft speech gate: open when the speech band is well above its floor and within 35 dB of the peak;
  * - mouthOpen = jaw-band level within 30 dB of its running peak × a first-formant weight (open vowels have
  *   a high F1) × the gate;
- * - kiss = the low-over-high rounding balance (rounding lowers F2) × the gate;
+ * - kiss = the low-over-high rounding balance (rounding lowers F2) × the gate × a little jaw-band level;
  * - lipsClosed = fricative-over-jaw balance × the fricative band's own gate × the speech gate;
  * - attack/release smoothing with time constants in seconds, applied per hop of audio time, so any
  *   frame rate gives the same motion (τ keeps the paper's meaning at 60 frames/s).
@@ -268,7 +273,8 @@ export class DefaultModel {
     // Rounding lowers F2 (and F3): energy moves from 1.8–3 kHz down to 0.3–0.9 kHz. The balance is a level
     // ratio, so it needs no per-speaker calibration; its spread across voices is small next to its vowel contrast.
     const rounding = lowDb - highDb;
-    const kissTarget = clamp01((rounding - t.roundStartDb) / t.roundSpanDb) * gate;
+    const voicedVowel = t.kissLevelGain > 0 ? clamp01(openLevel * t.kissLevelGain) : 1;
+    const kissTarget = clamp01((rounding - t.roundStartDb) / t.roundSpanDb) * gate * voicedVowel;
 
     const fricativeGate = hasSignal
       ? clamp01((fricativeDb - this.fricativeFloor - t.gateLowDb) / (t.gateHighDb - t.gateLowDb))
