@@ -1,0 +1,40 @@
+"""lipsync-live for Python: the twin of the TypeScript engine (Llorach et al. 2016).
+
+Speech audio in, three lip weights (kiss, lipsClosed, mouthOpen) per frame out, with the same
+numbers as the web and Node engines; plus offline formats, live OSC / VMC output and a Blender add-on.
+"""
+
+from .analyser import SpectrumAnalyser, blackman_window
+from .bands import apply_sensitivity, band_bins, band_energies
+from .engine import Frame, FrameBlock, LipSyncEngine, PaperModel, analyze_buffer
+from .errors import ERROR_PREFIX, LipSyncError
+from .options import MAX_SAMPLE_RATE, MIN_SAMPLE_RATE, ResolvedOptions, resolve_options
+from .presets import DEFAULT_PRESET, PRESET_NAMES, PRESETS
+from .rules import WEIGHT_NAMES, paper_rules
+
+#: Version of this package; kept equal to the npm package's version (a test checks).
+__version__ = "0.1.0"
+
+__all__ = [
+    "DEFAULT_PRESET",
+    "ERROR_PREFIX",
+    "Frame",
+    "FrameBlock",
+    "LipSyncEngine",
+    "LipSyncError",
+    "MAX_SAMPLE_RATE",
+    "MIN_SAMPLE_RATE",
+    "PRESETS",
+    "PRESET_NAMES",
+    "PaperModel",
+    "ResolvedOptions",
+    "SpectrumAnalyser",
+    "WEIGHT_NAMES",
+    "analyze_buffer",
+    "apply_sensitivity",
+    "band_bins",
+    "band_energies",
+    "blackman_window",
+    "paper_rules",
+    "resolve_options",
+]

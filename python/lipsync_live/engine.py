@@ -1,0 +1,354 @@
+"""The streaming engine and ``analyze_buffer``, mirroring ``src/core/engine.ts`` and ``paper-model.ts``.
+
+Frame i (i = 1, 2, ...) ends at sample ``i * hop_size``, or at ``Math.round(i * sampleRate / frameRate)``
+when a frame rate is set, and analyses the fftSize samples before its end (silence before the first
+sample). Samples are held as float32, as the TypeScript engine's ring buffer holds them, and
+non-finite samples count as silence. Frames are computed a batch at a time with numpy; the
+smoothing, which links each frame to the one before, runs frame by frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterator, List, Optional
+
+import numpy as np
+
+from .analyser import SpectrumAnalyser
+from .bands import apply_sensitivity, band_bins, band_energies
+from .errors import LipSyncError
+from .jsmath import js_round
+from .options import ResolvedOptions, assert_sample_rate, resolve_options
+from .rules import paper_rules
+
+#: Frames analysed per numpy batch: bounds memory (about 16 MB at fftSize 1024) whatever the input length.
+BATCH_FRAMES = 2048
+
+
+@dataclass
+class Frame:
+    """One analysis frame: the three weights at an instant of audio time.
+
+    Attributes:
+        time: End of the analysed audio in seconds since the first sample pushed.
+        kiss: Lip rounding weight in [0, 1].
+        lips_closed: Lips-pressed weight in [0, 1].
+        mouth_open: Jaw-opening weight in [0, 1].
+        energies: Band energies E[m] when ``include_energies`` is set, else None.
+        spectrum: Processed spectrum per FFT bin when ``include_spectrum`` is set, else None.
+    """
+
+    time: float
+    kiss: float
+    lips_closed: float
+    mouth_open: float
+    energies: Optional[np.ndarray] = None
+    spectrum: Optional[np.ndarray] = None
+
+
+@dataclass
+class FrameBlock:
+    """Consecutive frames as arrays (what :meth:`LipSyncEngine.push` and :func:`analyze_buffer` return).
+
+    Attributes:
+        end: (n,) end sample of each frame, counted from the first sample pushed.
+        time: (n,) end of the analysed audio in seconds.
+        weights: (n, 3) kiss, lipsClosed, mouthOpen, each in [0, 1].
+        energies: (n, bands) band energies, or None unless ``include_energies``.
+        spectrum: (n, fftSize / 2) processed spectrum, or None unless ``include_spectrum``.
+    """
+
+    end: np.ndarray
+    time: np.ndarray
+    weights: np.ndarray
+    energies: Optional[np.ndarray] = None
+    spectrum: Optional[np.ndarray] = None
+
+    def __len__(self) -> int:
+        return int(self.end.shape[0])
+
+    def __iter__(self) -> Iterator[Frame]:
+        for index in range(len(self)):
+            kiss, lips_closed, mouth_open = (float(v) for v in self.weights[index])
+            yield Frame(
+                time=float(self.time[index]),
+                kiss=kiss,
+                lips_closed=lips_closed,
+                mouth_open=mouth_open,
+                energies=None if self.energies is None else self.energies[index].copy(),
+                spectrum=None if self.spectrum is None else self.spectrum[index].copy(),
+            )
+
+    @staticmethod
+    def concatenate(blocks: List["FrameBlock"], bands: int, bins: int) -> "FrameBlock":
+        """Joins blocks in order (an empty list gives an empty block with the given widths)."""
+
+        def join(name, width):
+            parts = [getattr(block, name) for block in blocks]
+            if any(part is None for part in parts):
+                return None
+            return np.concatenate(parts) if parts else np.zeros((0, width))
+
+        return FrameBlock(
+            end=np.concatenate([b.end for b in blocks]) if blocks else np.zeros(0, dtype=np.int64),
+            time=np.concatenate([b.time for b in blocks]) if blocks else np.zeros(0),
+            weights=np.concatenate([b.weights for b in blocks]) if blocks else np.zeros((0, 3)),
+            energies=join("energies", bands) if blocks else None,
+            spectrum=join("spectrum", bins) if blocks else None,
+        )
+
+
+class PaperModel:
+    """Spectrum (eqs. 1-2) -> sensitivity (3) -> band bins (4-5) -> energies (6) -> rules (7-9).
+
+    Holds the analyser's smoothing state, so it must see the frames in order.
+
+    Args:
+        options: Resolved engine options.
+        sample_rate: Sample rate in Hz.
+    """
+
+    def __init__(self, options: ResolvedOptions, sample_rate: float) -> None:
+        self.analyser = SpectrumAnalyser(options.fft_size, options.smoothing)
+        self.sensitivity = options.sensitivity
+        self.bins = band_bins(options.band_edges, options.vocal_tract, options.fft_size, sample_rate)
+
+    def update(self, options: ResolvedOptions, sample_rate: float) -> None:
+        """Applies delta, tau and gamma without losing the smoothing state (same fftSize and band count)."""
+        self.analyser.smoothing_time_constant = options.smoothing
+        self.sensitivity = options.sensitivity
+        self.bins = band_bins(options.band_edges, options.vocal_tract, options.fft_size, sample_rate)
+
+    def reset(self) -> None:
+        """Forgets the smoothing state."""
+        self.analyser.reset()
+
+    def stages(self, blocks: np.ndarray) -> dict:
+        """Runs every stage over (frames, fftSize) blocks in order and returns each stage's arrays.
+
+        Keys: ``magnitudes``, ``smoothed``, ``decibels``, ``processed``, ``energies``, ``weights``.
+        """
+        magnitudes = self.analyser.magnitudes(blocks)
+        smoothed = self.analyser.smooth(magnitudes)
+        decibels = self.analyser.decibels(smoothed)
+        processed = apply_sensitivity(decibels, self.sensitivity)
+        energies = band_energies(processed, self.bins)
+        weights = paper_rules(energies)
+        return {
+            "magnitudes": magnitudes,
+            "smoothed": smoothed,
+            "decibels": decibels,
+            "processed": processed,
+            "energies": energies,
+            "weights": weights,
+        }
+
+
+class LipSyncEngine:
+    """Push blocks of samples of any length, get frames at a fixed hop in audio time.
+
+    Args:
+        sample_rate: Sample rate of the pushed audio in Hz, 3000 ... 768000.
+        **options: Engine options (see :func:`~lipsync_live.options.resolve_options`); default: the ``paper`` preset.
+
+    Raises:
+        LipSyncError: for an invalid sample rate or option.
+
+    Example:
+        >>> engine = LipSyncEngine(48000, preset="paper")
+        >>> block = engine.push(samples)          # doctest: +SKIP
+        >>> block.weights[:, 2]                   # mouthOpen per frame  # doctest: +SKIP
+    """
+
+    def __init__(self, sample_rate: float, **options) -> None:
+        assert_sample_rate(sample_rate)
+        self.sample_rate = sample_rate
+        self._options = resolve_options(**options)
+        self._model = PaperModel(self._options, sample_rate)
+        self._history = np.zeros(self._options.fft_size, dtype=np.float32)
+        self._samples_in = 0
+        self._frame_index = 0
+        self._clock_origin = 0
+        self._next_frame_end = self._frame_end(1)
+
+    @property
+    def options(self) -> ResolvedOptions:
+        """The options in force, resolved against the preset."""
+        return self._options
+
+    @property
+    def samples_processed(self) -> int:
+        """Samples pushed since construction or the last :meth:`reset`."""
+        return self._samples_in
+
+    @property
+    def hop_seconds(self) -> float:
+        """Hop between frames in seconds (the mean hop when a frame rate does not divide the sample rate)."""
+        if self._options.hop_size is not None:
+            return self._options.hop_size / self.sample_rate
+        return 1 / self._options.frame_rate
+
+    @property
+    def band_bins(self) -> np.ndarray:
+        """Bin index of each band edge for the current gamma and sample rate."""
+        return self._model.bins.copy()
+
+    def set_options(self, **changes) -> None:
+        """Changes options while running, as ``LipSyncEngine.setOptions`` does in TypeScript.
+
+        Delta, tau, gamma and band edges (same count) change without losing state; a new preset,
+        fftSize or band count rebuilds the analysis (its smoothing restarts) but keeps the audio
+        history and the frame clock. Unnamed options keep their values unless ``preset`` changes,
+        in which case they take the new preset's values.
+
+        Raises:
+            LipSyncError: for an invalid option; the engine is then unchanged.
+        """
+        current = self._options
+        unknown = set(changes) - {
+            "preset", "sensitivity", "smoothing", "vocal_tract", "fft_size", "frame_rate", "hop_size",
+            "band_edges", "include_energies", "include_spectrum",
+        }  # fmt: skip
+        if unknown:
+            raise LipSyncError(f'unknown option "{sorted(unknown)[0]}"')
+        if changes.get("preset") is not None and changes["preset"] != current.preset:
+            merged = {}
+        else:
+            merged = {
+                "preset": current.preset,
+                "sensitivity": current.sensitivity,
+                "smoothing": current.smoothing,
+                "vocal_tract": current.vocal_tract,
+                "fft_size": current.fft_size,
+                "band_edges": current.band_edges,
+                "include_energies": current.include_energies,
+                "include_spectrum": current.include_spectrum,
+            }
+            if current.hop_size is not None:
+                merged["hop_size"] = current.hop_size
+            else:
+                merged["frame_rate"] = current.frame_rate
+        merged.update(changes)
+        if changes.get("hop_size") is not None:
+            merged.pop("frame_rate", None)
+        if changes.get("frame_rate") is not None:
+            merged.pop("hop_size", None)
+        nxt = resolve_options(**merged)
+        rebuild = (
+            nxt.model != current.model
+            or nxt.fft_size != current.fft_size
+            or len(nxt.band_edges) != len(current.band_edges)
+        )
+        self._options = nxt
+        if rebuild:
+            self._model = PaperModel(nxt, self.sample_rate)
+            if nxt.fft_size != current.fft_size:
+                keep = min(nxt.fft_size, current.fft_size)
+                history = np.zeros(nxt.fft_size, dtype=np.float32)
+                history[nxt.fft_size - keep :] = self._history[current.fft_size - keep :]
+                self._history = history
+        else:
+            self._model.update(nxt, self.sample_rate)
+        if nxt.hop_size != current.hop_size or nxt.frame_rate != current.frame_rate:
+            self._frame_index = 0
+            self._clock_origin = self._samples_in
+            self._next_frame_end = self._frame_end(1)
+
+    def reset(self) -> None:
+        """Forgets all audio and smoothing state; the next sample pushed is time 0 again."""
+        self._model.reset()
+        self._history = np.zeros(self._options.fft_size, dtype=np.float32)
+        self._samples_in = 0
+        self._frame_index = 0
+        self._clock_origin = 0
+        self._next_frame_end = self._frame_end(1)
+
+    def _frame_end(self, index: int) -> int:
+        hop_size = self._options.hop_size
+        if hop_size is not None:
+            hops = index * hop_size
+        else:
+            hops = js_round((index * self.sample_rate) / self._options.frame_rate)
+        return self._clock_origin + max(hops, 1)
+
+    def push(self, samples) -> FrameBlock:
+        """Feeds samples and returns every frame whose end falls inside them, in order.
+
+        Args:
+            samples: Mono samples, linear, full scale +-1, any length (0 is fine). Non-finite
+                samples (NaN, +-inf) count as silence.
+
+        Returns:
+            The frames completed by these samples (possibly none).
+        """
+        values = np.asarray(samples, dtype=np.float64).reshape(-1)
+        values = np.where(np.isfinite(values), values, 0.0)
+        with np.errstate(over="ignore"):
+            values = values.astype(np.float32)
+        size = self._options.fft_size
+        start = self._samples_in
+        stop = start + values.shape[0]
+        ends = []
+        while self._next_frame_end <= stop:
+            end = self._next_frame_end
+            ends.append(end)
+            self._frame_index += 1
+            nxt = self._frame_end(self._frame_index + 1)
+            # With a frame rate above the sample rate two frames can round to the same sample; keep the hop >= 1.
+            while nxt <= end:
+                self._frame_index += 1
+                nxt = self._frame_end(self._frame_index + 1)
+            self._next_frame_end = nxt
+        buffer = np.concatenate([self._history, values])
+        self._history = buffer[buffer.shape[0] - size :].copy()
+        self._samples_in = stop
+        end_array = np.array(ends, dtype=np.int64)
+        opts = self._options
+        if not ends:
+            return FrameBlock(
+                end=end_array,
+                time=np.zeros(0),
+                weights=np.zeros((0, 3)),
+                energies=np.zeros((0, len(opts.band_edges) - 1)) if opts.include_energies else None,
+                spectrum=np.zeros((0, size >> 1)) if opts.include_spectrum else None,
+            )
+        windows = np.lib.stride_tricks.sliding_window_view(buffer, size)
+        # Row r of `windows` holds the fftSize samples that end at absolute sample start - size + r + size.
+        rows = end_array - start
+        parts = []
+        for first in range(0, rows.shape[0], BATCH_FRAMES):
+            chunk = rows[first : first + BATCH_FRAMES]
+            stages = self._model.stages(windows[chunk])
+            parts.append(
+                FrameBlock(
+                    end=end_array[first : first + BATCH_FRAMES],
+                    time=end_array[first : first + BATCH_FRAMES] / self.sample_rate,
+                    weights=stages["weights"],
+                    energies=stages["energies"] if opts.include_energies else None,
+                    spectrum=stages["processed"] if opts.include_spectrum else None,
+                )
+            )
+        return FrameBlock.concatenate(parts, len(opts.band_edges) - 1, size >> 1)
+
+
+def analyze_buffer(samples, sample_rate: float, **options) -> FrameBlock:
+    """Runs the engine over a whole buffer and returns every frame.
+
+    Args:
+        samples: Mono samples, linear, full scale +-1.
+        sample_rate: Sample rate in Hz, 3000 ... 768000.
+        **options: Engine options (see :func:`~lipsync_live.options.resolve_options`).
+
+    Returns:
+        One frame per hop; a trailing part shorter than a hop yields no frame.
+
+    Raises:
+        LipSyncError: for invalid arguments.
+    """
+    try:
+        array = np.asarray(samples, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise LipSyncError("samples must be a sequence of numbers") from None
+    if array.ndim != 1:
+        raise LipSyncError(f"samples must be one-dimensional mono audio (got shape {array.shape})")
+    return LipSyncEngine(sample_rate, **options).push(array)

@@ -1,0 +1,77 @@
+"""Parity with the TypeScript engine on the language-neutral vectors in ../test-vectors.
+
+Each expected vector is checked stage by stage in pipeline order (frame clock, band bins,
+magnitudes, smoothed, decibels, processed, energies, weights), and the first stage that drifts
+fails the test with its name, so a porting mistake points at where it happened.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import PARITY_DEVIATIONS, VECTORS_DIR, load_json
+from lipsync_live import PaperModel, analyze_buffer, blackman_window, resolve_options
+
+MANIFEST = load_json(VECTORS_DIR / "manifest.json")
+STAGES = ("magnitudes", "smoothed", "decibels", "processed", "energies", "weights")
+
+
+def expected_array(values) -> np.ndarray:
+    """JSON numbers to float64, with null (an exact zero magnitude in dB) as -inf."""
+    return np.array([-np.inf if value is None else value for value in values], dtype=np.float64)
+
+
+def check_stage(stage: str, actual, expected, tolerance: float, context: str) -> None:
+    actual = np.asarray(actual, dtype=np.float64)
+    expected = np.asarray(expected, dtype=np.float64)
+    assert actual.shape == expected.shape, f"{context}: stage {stage} has shape {actual.shape}, expected {expected.shape}"
+    minus_infinity = np.isneginf(expected)
+    mismatched_infinity = minus_infinity != np.isneginf(actual)
+    assert not mismatched_infinity.any(), (
+        f"{context}: stage {stage} drifts: -inf (null) at {np.flatnonzero(mismatched_infinity)[:5]} differs"
+    )
+    finite = ~minus_infinity
+    assert np.isfinite(actual[finite]).all(), f"{context}: stage {stage} has a non-finite value where a number is expected"
+    deviation = np.abs(actual[finite] - expected[finite]) / np.maximum(1.0, np.abs(expected[finite]))
+    worst = float(deviation.max()) if deviation.size else 0.0
+    PARITY_DEVIATIONS[stage] = max(PARITY_DEVIATIONS.get(stage, 0.0), worst)
+    assert worst <= tolerance, f"{context}: stage {stage} drifts by {worst:.3e} (tolerance {tolerance:.0e})"
+
+
+@pytest.mark.parametrize("name", MANIFEST["windows"])
+def test_window(name, tolerances):
+    vector = load_json(VECTORS_DIR / name)
+    assert vector["alpha"] == 0.16
+    check_stage("window", blackman_window(vector["fftSize"], vector["alpha"]), vector["window"], tolerances["window"], name)
+
+
+@pytest.mark.parametrize("name", MANIFEST["expected"])
+def test_expected_vector(name, tolerances):
+    vector = load_json(VECTORS_DIR / name)
+    source = load_json(VECTORS_DIR / vector["input"])
+    samples = np.array(source["samples"], dtype=np.float64)
+    sample_rate = vector["sampleRate"]
+    options = resolve_options(preset=vector["preset"])
+    assert options.fft_size == vector["params"]["fftSize"] and options.frame_rate == vector["params"]["frameRate"]
+
+    frames = analyze_buffer(samples, sample_rate, preset=vector["preset"], include_energies=True)
+    expected_ends = vector["frames"]["end"]
+    assert frames.end.tolist() == expected_ends, f"{name}: the frame clock (end sample of each frame) differs"
+    assert frames.time.tolist() == vector["frames"]["time"], f"{name}: frame times differ"
+
+    model = PaperModel(options, sample_rate)
+    assert model.bins.tolist() == vector["bandBins"], f"{name}: band bins differ"
+
+    # Every frame runs through the chain (smoothing links them); the picked ones are compared stage by stage.
+    size = options.fft_size
+    padded = np.concatenate([np.zeros(size), samples.astype(np.float32).astype(np.float64)])
+    blocks = np.stack([padded[end : end + size] for end in expected_ends])
+    stages = model.stages(blocks)
+    for spectrum in vector["spectra"]:
+        index = spectrum["frame"]
+        for stage in STAGES:
+            check_stage(stage, stages[stage][index], expected_array(spectrum[stage]), tolerances[stage], f"{name} frame {index}")
+
+    check_stage("energies", frames.energies, vector["frames"]["energies"], tolerances["energies"], f"{name} (every frame)")
+    check_stage("weights", frames.weights, vector["frames"]["weights"], tolerances["weights"], f"{name} (every frame)")
