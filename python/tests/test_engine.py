@@ -1,0 +1,112 @@
+"""Streaming behaviour of the engine: block sizes, reset, set_options, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import VECTORS_DIR, load_json
+from lipsync_live import LipSyncEngine, LipSyncError, analyze_buffer
+from lipsync_live.jsmath import js_round
+
+CLIP = load_json(VECTORS_DIR / "inputs" / "speech.json")
+
+
+def push_in_blocks(engine, samples, sizes):
+    blocks = []
+    at = 0
+    index = 0
+    while at < len(samples):
+        size = sizes[index % len(sizes)]
+        blocks.append(engine.push(samples[at : at + size]))
+        at += size
+        index += 1
+    return blocks
+
+
+def test_block_size_does_not_change_the_frames():
+    whole = analyze_buffer(CLIP["samples"], CLIP["sampleRate"])
+    for sizes in ([1], [128], [7, 1000, 3, 389], [len(CLIP["samples"])]):
+        engine = LipSyncEngine(CLIP["sampleRate"])
+        blocks = push_in_blocks(engine, CLIP["samples"], sizes)
+        ends = np.concatenate([block.end for block in blocks])
+        weights = np.concatenate([block.weights for block in blocks])
+        assert ends.tolist() == whole.end.tolist()
+        assert np.array_equal(weights, whole.weights), f"block sizes {sizes} change the weights"
+
+
+def test_frame_ends_follow_js_rounding():
+    # 44100 / 120 = 367.5: JavaScript's Math.round takes 368 where Python's round would take 368 too,
+    # but 3 * 367.5 = 1102.5 rounds to 1103 in JavaScript and 1102 in Python.
+    frames = analyze_buffer(np.zeros(44100), 44100, frame_rate=120)
+    assert frames.end[:3].tolist() == [368, 735, 1103]
+    assert js_round(2.5) == 3 and js_round(-2.5) == -2
+
+
+def test_reset_restarts_time_and_smoothing():
+    engine = LipSyncEngine(CLIP["sampleRate"])
+    first = engine.push(CLIP["samples"])
+    engine.reset()
+    again = engine.push(CLIP["samples"])
+    assert again.time.tolist() == first.time.tolist()
+    assert np.array_equal(again.weights, first.weights)
+
+
+def test_non_finite_samples_count_as_silence():
+    samples = np.array(CLIP["samples"])
+    poisoned = samples.copy()
+    poisoned[100:200] = np.nan
+    poisoned[300] = np.inf
+    cleaned = samples.copy()
+    cleaned[100:200] = 0
+    cleaned[300] = 0
+    got = analyze_buffer(poisoned, CLIP["sampleRate"])
+    assert np.isfinite(got.weights).all()
+    assert np.array_equal(got.weights, analyze_buffer(cleaned, CLIP["sampleRate"]).weights)
+
+
+def test_set_options_changes_parameters_without_losing_state():
+    samples = np.array(CLIP["samples"])
+    half = len(samples) // 2
+    engine = LipSyncEngine(CLIP["sampleRate"])
+    engine.push(samples[:half])
+    engine.set_options(sensitivity=0.7)
+    assert engine.options.sensitivity == 0.7 and engine.options.smoothing == 0.6
+    second = engine.push(samples[half:])
+    assert len(second) > 0 and np.isfinite(second.weights).all()
+    engine.set_options(preset="paper-male")
+    assert engine.options.vocal_tract == 0.8 and engine.options.sensitivity == 0.5
+    with pytest.raises(LipSyncError):
+        engine.set_options(smoothing=2)
+    assert engine.options.smoothing == 0.6
+
+
+def test_hop_size_and_energies_and_spectrum():
+    frames = analyze_buffer(CLIP["samples"], CLIP["sampleRate"], hop_size=256, include_energies=True, include_spectrum=True)
+    assert frames.end[:3].tolist() == [256, 512, 768]
+    assert frames.energies.shape == (len(frames), 4)
+    assert frames.spectrum.shape == (len(frames), 512)
+    frame = next(iter(frames))
+    assert frame.time == 256 / CLIP["sampleRate"] and frame.energies.shape == (4,)
+
+
+@pytest.mark.parametrize(
+    "kwargs, fragment",
+    [
+        ({"preset": "nope"}, 'unknown preset "nope"'),
+        ({"fft_size": 1000}, "fft_size must be a power of two"),
+        ({"smoothing": 1.5}, "smoothing must be a number in [0, 0.999]"),
+        ({"frame_rate": 60, "hop_size": 10}, "not both"),
+        ({"band_edges": [0, 500, 400]}, "band_edges must be increasing"),
+        ({"vocal_tract": float("nan")}, "vocal_tract must be a number"),
+    ],
+)
+def test_bad_options_raise_prefixed_errors(kwargs, fragment):
+    with pytest.raises(LipSyncError) as caught:
+        analyze_buffer(np.zeros(100), 16000, **kwargs)
+    assert str(caught.value).startswith("lipsync-live: ") and fragment in str(caught.value)
+
+
+def test_bad_sample_rate():
+    with pytest.raises(LipSyncError, match="sample_rate must be a number in"):
+        LipSyncEngine(100)
