@@ -1,0 +1,125 @@
+"""Baked tracks: analysis frames resampled onto an output frame rate (``src/core/formats/track.ts``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import numpy as np
+
+#: Tolerance in seconds when comparing an analysis frame's time with an output frame's time.
+TIME_EPSILON = 1e-9
+
+
+@dataclass(frozen=True)
+class TrackMetadata:
+    """Where a track came from and how it was made.
+
+    Attributes:
+        source: The input's file name without folders.
+        duration: Length of the decoded audio in seconds.
+        sample_rate: Sample rate of the audio in Hz.
+        frame_rate: Output frames per second, in Hz.
+        preset: Engine preset name.
+        params: Engine parameters in force (sensitivity, smoothing, vocalTract, fftSize, analysisFrameRate in Hz, bandEdges in Hz).
+        generator: Name and version of the writer, e.g. ``lipsync-live 0.1.0``.
+    """
+
+    source: str
+    duration: float
+    sample_rate: float
+    frame_rate: float
+    preset: str
+    params: Mapping = field(default_factory=dict)
+    generator: str = ""
+
+    def as_json_object(self) -> dict:
+        """The metadata under the JSON format's key names, in its order."""
+        return {
+            "source": self.source,
+            "duration": self.duration,
+            "sampleRate": self.sample_rate,
+            "frameRate": self.frame_rate,
+            "preset": self.preset,
+            "params": dict(self.params),
+            "generator": self.generator,
+        }
+
+
+@dataclass(frozen=True)
+class LipTrack:
+    """The three weights at a fixed output rate; frame k is at ``k / frame_rate`` seconds.
+
+    Attributes:
+        metadata: Provenance and parameters.
+        weights: (frames, 3) kiss, lipsClosed, mouthOpen, stored as float32 as the Node CLI stores them.
+    """
+
+    metadata: TrackMetadata
+    weights: np.ndarray
+
+    @property
+    def frame_count(self) -> int:
+        """Number of output frames."""
+        return int(self.weights.shape[0])
+
+    def times(self) -> np.ndarray:
+        """(frames,) time of every output frame in seconds."""
+        return np.arange(self.frame_count, dtype=np.float64) / self.metadata.frame_rate
+
+
+class TrackBuilder:
+    """Sample-and-hold resampling of analysis frames onto output frames.
+
+    Output frame k at ``t_k = k / frame_rate`` takes the weights of the latest analysis frame whose
+    time (end of its analysed audio) is at or before ``t_k`` (within the tolerance), and zeros
+    (the rest pose) before the first one; output frames run from 0 to the last ``t_k <= duration``.
+
+    Args:
+        frame_rate: Output frames per second in Hz, finite and > 0.
+        tolerance_seconds: How much later than ``t_k`` an analysis frame may end and still count for
+            frame k, in seconds, in [0, 1 / frame_rate); default 1e-9 (float rounding only). The
+            CLI passes half a sample, as the Node CLI does.
+    """
+
+    def __init__(self, frame_rate: float, tolerance_seconds: float = TIME_EPSILON) -> None:
+        if not (np.isfinite(frame_rate) and frame_rate > 0):
+            raise ValueError(f"frame_rate must be > 0 Hz (got {frame_rate!r})")
+        if not (0 <= tolerance_seconds < 1 / frame_rate):
+            raise ValueError(f"tolerance_seconds must be in [0, 1/frame_rate) (got {tolerance_seconds!r})")
+        self.frame_rate = frame_rate
+        self.tolerance = tolerance_seconds
+        self._parts = []
+        self._count = 0
+        self._held = np.zeros(3, dtype=np.float32)
+
+    @property
+    def frame_count(self) -> int:
+        """Output frames so far."""
+        return self._count
+
+    def _emit_until(self, time: float, inclusive: bool) -> None:
+        start = self._count
+        count = start
+        # Bounded scan: the while-loop of the TypeScript builder, one comparison per output frame.
+        while True:
+            t = count / self.frame_rate
+            if (t > time + TIME_EPSILON) if inclusive else (t + self.tolerance >= time):
+                break
+            count += 1
+        if count > start:
+            self._parts.append(np.repeat(self._held[None, :], count - start, axis=0))
+            self._count = count
+
+    def add_block(self, times, weights) -> None:
+        """Adds analysis frames in time order: their times (s) and (n, 3) weights."""
+        weights = np.asarray(weights, dtype=np.float64)
+        for time, row in zip(np.asarray(times, dtype=np.float64), weights):
+            self._emit_until(float(time), False)
+            self._held = row.astype(np.float32)
+
+    def finish(self, metadata: TrackMetadata) -> LipTrack:
+        """Emits the output frames up to the audio's duration and returns the track."""
+        self._emit_until(metadata.duration, True)
+        weights = np.concatenate(self._parts) if self._parts else np.zeros((0, 3), dtype=np.float32)
+        return LipTrack(metadata=metadata, weights=weights)
