@@ -1,0 +1,136 @@
+"""The Python and Node CLIs write the same bytes for the same input and options.
+
+Runs the built Node command (``dist/cli/main.js`` in the repository, or the file named by
+``LIPSYNC_NODE_CLI``) and ``python -m lipsync_live`` on the same WAV files; skips with the reason
+when Node or the built Node CLI is missing.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import FIXTURES_DIR, PYTHON_DIR, REPO_ROOT, node_binary
+from wavs import speech_like, wav_bytes
+
+NODE_CLI = os.environ.get("LIPSYNC_NODE_CLI") or str(REPO_ROOT / "dist" / "cli" / "main.js")
+
+
+def require_node_cli() -> str:
+    node = node_binary()
+    if node is None:
+        pytest.skip("node is not installed: cannot run the Node CLI")
+    if not os.path.exists(NODE_CLI):
+        pytest.skip(f"{NODE_CLI} is missing: build the Node CLI (`npm run build`) to compare the two CLIs")
+    return node
+
+
+def run_both(args, cwd):
+    node = require_node_cli()
+    node_run = subprocess.run([node, NODE_CLI, *args], capture_output=True, cwd=cwd, timeout=120, check=False)
+    python_run = subprocess.run(
+        [sys.executable, "-m", "lipsync_live", *args], capture_output=True, cwd=cwd, timeout=120, check=False,
+        env={**os.environ, "PYTHONPATH": str(PYTHON_DIR)},
+    )  # fmt: skip
+    return node_run, python_run
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("parity")
+    signal = speech_like(44100, 1.3)
+    stereo = np.stack([signal, 0.5 * np.roll(signal, 300)], axis=-1)
+    files = {
+        "speech-22050.wav": (FIXTURES_DIR / "speech-22050.wav").read_bytes(),
+        "speech-48000.wav": (FIXTURES_DIR / "speech-48000.wav").read_bytes(),
+        "stereo-24.wav": wav_bytes(stereo, 44100, "pcm24"),
+        "float32-16k.wav": wav_bytes(speech_like(16000, 0.9, seed=3), 16000, "float32", extensible=True),
+        "pcm8-11k.wav": wav_bytes(speech_like(11025, 0.7, seed=5), 11025, "pcm8", extra_chunk=True),
+        "float64-3ch.wav": wav_bytes(np.stack([signal, -signal, 0.2 * signal], axis=-1)[:30000], 44100, "float64"),
+    }
+    for name, data in files.items():
+        (folder / name).write_bytes(data)
+    return folder, sorted(files)
+
+
+FORMATS = ("csv", "tsv", "json", "rhubarb-json", "rhubarb-tsv", "three-clip")
+# Every format on the paper rig, and every rig on the formats that write rig channels.
+COMBINATIONS = [(f, "paper") for f in FORMATS] + [(f, r) for f in ("csv", "json", "three-clip") for r in ("arkit", "oculus", "vrm")]
+
+
+def compare_folders(inputs, tmp_path, args):
+    """Runs both CLIs over the whole input folder with --out-dir and compares every output file."""
+    folder, names = inputs
+    node_dir = tmp_path / "node"
+    python_dir = tmp_path / "python"
+    node = require_node_cli()
+    node_run = subprocess.run(
+        [node, NODE_CLI, "analyze", ".", "--out-dir", str(node_dir), "-q", *args],
+        capture_output=True, cwd=folder, timeout=120, check=False,
+    )  # fmt: skip
+    python_run = subprocess.run(
+        [sys.executable, "-m", "lipsync_live", "analyze", ".", "--out-dir", str(python_dir), "-q", *args],
+        capture_output=True, cwd=folder, timeout=120, check=False, env={**os.environ, "PYTHONPATH": str(PYTHON_DIR)},
+    )  # fmt: skip
+    assert node_run.returncode == 0, node_run.stderr.decode()
+    assert python_run.returncode == 0, python_run.stderr.decode()
+    node_files = sorted(p.name for p in node_dir.iterdir())
+    assert sorted(p.name for p in python_dir.iterdir()) == node_files and len(node_files) == len(names)
+    for file in node_files:
+        assert (python_dir / file).read_bytes() == (node_dir / file).read_bytes(), f"{file} {args}: outputs differ"
+
+
+@pytest.mark.parametrize("format_name, rig", COMBINATIONS)
+def test_formats_and_rigs_are_byte_identical(inputs, tmp_path, format_name, rig):
+    compare_folders(inputs, tmp_path, ["-f", format_name, "--rig", rig])
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        ["--frame-rate", "24"],
+        ["--frame-rate", "29.97"],
+        ["--frame-rate", "1000"],
+        ["--preset", "paper-male", "--sensitivity", "0.62", "--smoothness", "0.3", "--vocal-tract", "0.9"],
+        ["--smoothness", "0"],
+    ],
+)
+def test_options_are_byte_identical(inputs, tmp_path, options):
+    compare_folders(inputs, tmp_path, ["-f", "json", *options])
+
+
+def test_standard_output_is_byte_identical(inputs):
+    folder, names = inputs
+    node_run, python_run = run_both(["analyze", names[0], "-f", "csv"], folder)
+    assert node_run.returncode == python_run.returncode == 0
+    assert python_run.stdout == node_run.stdout
+
+
+BAD_INPUTS = {
+    "empty.wav": b"",
+    "text.wav": b"this is not audio at all\n",
+    "truncated.wav": wav_bytes(np.zeros(1000), 16000)[:600],
+    "huge-chunk.wav": wav_bytes(np.zeros(10), 16000)[:40] + b"\xff\xff\xff\xff" + b"\0" * 20,
+    "alaw.wav": wav_bytes(np.zeros(10), 16000)[:20] + b"\x06\x00" + wav_bytes(np.zeros(10), 16000)[22:],
+    "nan.wav": wav_bytes(np.array([0.1, np.nan, 0.2] * 100), 16000, "float32"),
+}
+
+
+def test_bad_inputs_fail_the_same_way(tmp_path):
+    for name, data in BAD_INPUTS.items():
+        (tmp_path / name).write_bytes(data)
+    names = sorted(BAD_INPUTS)
+    node = require_node_cli()
+    node_run = subprocess.run([node, NODE_CLI, "analyze", *names, "-f", "csv", "-j", "1", "-q"], capture_output=True, cwd=tmp_path, timeout=120, check=False)
+    python_run = subprocess.run(
+        [sys.executable, "-m", "lipsync_live", "analyze", *names, "-f", "csv", "-q"],
+        capture_output=True, cwd=tmp_path, timeout=120, check=False, env={**os.environ, "PYTHONPATH": str(PYTHON_DIR)},
+    )  # fmt: skip
+    assert node_run.returncode == python_run.returncode == 1
+    assert python_run.stderr.decode().splitlines() == node_run.stderr.decode().splitlines()
+    assert len(python_run.stderr.decode().splitlines()) == len(names)
+    assert sorted(p.name for p in tmp_path.iterdir()) == names, "a failed input left an output file"
