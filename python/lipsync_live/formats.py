@@ -30,11 +30,12 @@ def fixed4_all(values: np.ndarray) -> List[str]:
 
     ``'%.4f'`` already rounds the exact binary value; it differs from ``toFixed`` only on an exact
     half (it rounds those to even), and an exact half shows as a fraction of exactly 0.5 in
-    ``value * 10000``, so only those few go through the exact :func:`to_fixed`.
+    ``value * 10000`` (exact below 2**52 / 10**4), so only those few, and any larger value, go
+    through the exact :func:`to_fixed`.
     """
     values = np.asarray(values, dtype=np.float64).reshape(-1)
     scaled = values * 10000
-    halves = np.flatnonzero(np.abs(scaled - np.floor(scaled)) == 0.5)
+    halves = np.flatnonzero((np.abs(scaled - np.floor(scaled)) == 0.5) | ~(np.abs(values) < 2**52 / 10**4))
     texts = ["%.4f" % value for value in values.tolist()]
     for index in halves.tolist():
         texts[index] = to_fixed(values[index], 4)
