@@ -86,7 +86,7 @@ class LIPSYNC_PG_settings(bpy.types.PropertyGroup):
     smoothness: FloatProperty(name="Smoothness", description="Smoothing τ per analysis frame (paper 0.6)", default=0.6, min=0, max=0.999)
     vocal_tract: FloatProperty(name="Vocal tract", description="Vocal-tract factor γ (paper 1; about 0.8 for male voices)", default=1, min=0.5, max=2)
     replace: BoolProperty(name="Replace existing keys", description="Remove the shape keys' previous animation first", default=True)
-    progress: FloatProperty(name="Progress", subtype="PERCENTAGE", min=0, max=100, default=0)
+    progress: FloatProperty(name="Progress", description="Share of the last bake done, in percent", subtype="PERCENTAGE", min=0, max=100, default=0)
 
 
 def _strips(scene):
@@ -216,6 +216,7 @@ class LIPSYNC_OT_bake(bpy.types.Operator):
         if not assignments:
             raise LipSyncError(f"no shape key of {target.name} matches the {settings.mapping} mapping; use Per shape key")
 
+        settings.progress = 0
         context.window_manager.progress_begin(0, 1)
         samples, rate = _read_sound(path)
         fps = lipsync_bake.scene_frame_rate(scene.render.fps, scene.render.fps_base)
@@ -290,9 +291,7 @@ class LIPSYNC_PT_panel(bpy.types.Panel):
         column.prop(settings, "vocal_tract")
         layout.prop(settings, "replace")
         layout.operator(LIPSYNC_OT_bake.bl_idname, icon="SPEAKER")
-        if 0 < settings.progress < 100:
-            layout.progress(factor=settings.progress / 100, text="Baking…") if hasattr(layout, "progress") else layout.prop(settings, "progress")
-        elif settings.progress >= 100:
+        if settings.progress >= 100:
             layout.label(text="Baked", icon="CHECKMARK")
 
 
