@@ -9,7 +9,8 @@ function vowel(sampleRate: number, seconds: number, f0 = 200, formants = [800, 1
   for (let h = 1; h * f0 < Math.min(5000, sampleRate / 2); h++) {
     const f = h * f0;
     const gain = formants.reduce((g, formant) => g + 1 / (1 + ((f - formant) / 120) ** 2), 0) / h;
-    for (let i = 0; i < out.length; i++) out[i] = (out[i] as number) + 0.1 * gain * Math.sin((2 * Math.PI * f * i) / sampleRate);
+    for (let i = 0; i < out.length; i++)
+      out[i] = (out[i] as number) + 0.1 * gain * Math.sin((2 * Math.PI * f * i) / sampleRate);
   }
   return out;
 }
@@ -43,7 +44,8 @@ describe('LipSyncEngine timing', () => {
     for (const fs of [8000, 16000, 22050, 44100, 48000, 96000, 192000]) {
       const frames = analyzeBuffer(vowel(fs, 0.5), fs, { preset: 'paper' });
       expect(frames.length).toBe(30);
-      for (const f of frames) for (const w of [f.kiss, f.lipsClosed, f.mouthOpen]) expect(Number.isFinite(w)).toBe(true);
+      for (const f of frames)
+        for (const w of [f.kiss, f.lipsClosed, f.mouthOpen]) expect(Number.isFinite(w)).toBe(true);
       const last = frames.at(-1) as LipSyncFrame;
       expect(last.mouthOpen).toBeGreaterThan(0);
     }
@@ -70,13 +72,18 @@ describe('LipSyncEngine timing', () => {
   });
 
   it('attaches energies and the processed spectrum on request', () => {
-    const [frame] = analyzeBuffer(vowel(44100, 0.1), 44100, { includeEnergies: true, includeSpectrum: true });
+    const [frame] = analyzeBuffer(vowel(44100, 0.1), 44100, {
+      preset: 'paper',
+      includeEnergies: true,
+      includeSpectrum: true,
+    });
     expect(frame?.energies).toHaveLength(4);
     expect(frame?.spectrum).toHaveLength(512);
   });
 
   it('runs every preset', () => {
-    for (const preset of PRESET_NAMES) expect(analyzeBuffer(speech.samples, speech.sampleRate, { preset }).length).toBeGreaterThan(200);
+    for (const preset of PRESET_NAMES)
+      expect(analyzeBuffer(speech.samples, speech.sampleRate, { preset }).length).toBeGreaterThan(200);
   });
 });
 
@@ -109,7 +116,7 @@ describe('LipSyncEngine.setOptions', () => {
   });
 
   it('reset() restarts time at zero', () => {
-    const engine = new LipSyncEngine(16000);
+    const engine = new LipSyncEngine(16000, { preset: 'paper' });
     engine.push(new Float32Array(5000), () => undefined);
     engine.reset();
     const times: number[] = [];
@@ -133,7 +140,9 @@ describe('option errors', () => {
   });
 
   it('rejects bad sample rates and sample arrays', () => {
-    expect(() => new LipSyncEngine(0)).toThrow('lipsync-live: sampleRate must be a number in [3000, 768000] Hz (got 0)');
+    expect(() => new LipSyncEngine(0)).toThrow(
+      'lipsync-live: sampleRate must be a number in [3000, 768000] Hz (got 0)',
+    );
     expect(() => analyzeBuffer(null as never, 44100)).toThrow(/samples must be/);
   });
 });
