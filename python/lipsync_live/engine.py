@@ -16,6 +16,7 @@ import numpy as np
 
 from .analyser import SpectrumAnalyser
 from .bands import apply_sensitivity, band_bins, band_energies
+from .default_model import DefaultModel
 from .errors import LipSyncError
 from .jsmath import js_round
 from .options import ResolvedOptions, assert_sample_rate, resolve_options
@@ -108,13 +109,19 @@ class PaperModel:
         sample_rate: Sample rate in Hz.
     """
 
-    def __init__(self, options: ResolvedOptions, sample_rate: float) -> None:
+    def __init__(self, options: ResolvedOptions, sample_rate: float, hop_seconds: float = 0.0) -> None:
         self.analyser = SpectrumAnalyser(options.fft_size, options.smoothing)
         self.sensitivity = options.sensitivity
         self.bins = band_bins(options.band_edges, options.vocal_tract, options.fft_size, sample_rate)
 
-    def update(self, options: ResolvedOptions, sample_rate: float) -> None:
-        """Applies delta, tau and gamma without losing the smoothing state (same fftSize and band count)."""
+    @property
+    def history_length(self) -> int:
+        """Samples of history the model reads per frame (fftSize)."""
+        return self.analyser.fft_size
+
+    def update(self, options: ResolvedOptions, sample_rate: float, hop_seconds: float = 0.0) -> None:
+        """Applies delta, tau and gamma without losing the smoothing state (same fftSize and band count);
+        the hop is unused, since the paper smooths once per frame whatever the hop."""
         self.analyser.smoothing_time_constant = options.smoothing
         self.sensitivity = options.sensitivity
         self.bins = band_bins(options.band_edges, options.vocal_tract, options.fft_size, sample_rate)
@@ -164,8 +171,8 @@ class LipSyncEngine:
         assert_sample_rate(sample_rate)
         self.sample_rate = sample_rate
         self._options = resolve_options(**options)
-        self._model = PaperModel(self._options, sample_rate)
-        self._history = np.zeros(self._options.fft_size, dtype=np.float32)
+        self._model = self._create_model(self._options)
+        self._history = np.zeros(self._model.history_length, dtype=np.float32)
         self._samples_in = 0
         self._frame_index = 0
         self._clock_origin = 0
@@ -189,9 +196,15 @@ class LipSyncEngine:
         return 1 / self._options.frame_rate
 
     @property
-    def band_bins(self) -> np.ndarray:
-        """Bin index of each band edge for the current gamma and sample rate."""
-        return self._model.bins.copy()
+    def model(self):
+        """The analysis model in use (:class:`PaperModel` or :class:`~lipsync_live.default_model.DefaultModel`)."""
+        return self._model
+
+    def _create_model(self, options: ResolvedOptions):
+        hop = options.hop_size / self.sample_rate if options.hop_size is not None else 1 / options.frame_rate
+        if options.model == "default":
+            return DefaultModel(options, self.sample_rate, hop)
+        return PaperModel(options, self.sample_rate)
 
     def set_options(self, **changes) -> None:
         """Changes options while running, as ``LipSyncEngine.setOptions`` does in TypeScript.
@@ -241,14 +254,16 @@ class LipSyncEngine:
         )
         self._options = nxt
         if rebuild:
-            self._model = PaperModel(nxt, self.sample_rate)
-            if nxt.fft_size != current.fft_size:
-                keep = min(nxt.fft_size, current.fft_size)
-                history = np.zeros(nxt.fft_size, dtype=np.float32)
-                history[nxt.fft_size - keep :] = self._history[current.fft_size - keep :]
+            self._model = self._create_model(nxt)
+            size = self._model.history_length
+            old = self._history.shape[0]
+            if size != old:
+                keep = min(size, old)
+                history = np.zeros(size, dtype=np.float32)
+                history[size - keep :] = self._history[old - keep :]
                 self._history = history
         else:
-            self._model.update(nxt, self.sample_rate)
+            self._model.update(nxt, self.sample_rate, self.hop_seconds)
         if nxt.hop_size != current.hop_size or nxt.frame_rate != current.frame_rate:
             self._frame_index = 0
             self._clock_origin = self._samples_in
@@ -257,7 +272,7 @@ class LipSyncEngine:
     def reset(self) -> None:
         """Forgets all audio and smoothing state; the next sample pushed is time 0 again."""
         self._model.reset()
-        self._history = np.zeros(self._options.fft_size, dtype=np.float32)
+        self._history = np.zeros(self._model.history_length, dtype=np.float32)
         self._samples_in = 0
         self._frame_index = 0
         self._clock_origin = 0
@@ -282,10 +297,12 @@ class LipSyncEngine:
             The frames completed by these samples (possibly none).
         """
         values = np.asarray(samples, dtype=np.float64).reshape(-1)
-        values = np.where(np.isfinite(values), values, 0.0)
-        with np.errstate(over="ignore"):
+        # Held as float32 as the TypeScript ring holds them (a finite double beyond float32 becomes
+        # infinite there too); then every non-finite sample is read as silence.
+        with np.errstate(over="ignore", invalid="ignore"):
             values = values.astype(np.float32)
-        size = self._options.fft_size
+        values = np.where(np.isfinite(values), values, np.float32(0))
+        size = self._model.history_length
         start = self._samples_in
         stop = start + values.shape[0]
         ends = []
@@ -304,16 +321,18 @@ class LipSyncEngine:
         self._samples_in = stop
         end_array = np.array(ends, dtype=np.int64)
         opts = self._options
+        bands = 6 if opts.model == "default" else len(opts.band_edges) - 1
+        bins = (self._model.fft_size if opts.model == "default" else size) >> 1
         if not ends:
             return FrameBlock(
                 end=end_array,
                 time=np.zeros(0),
                 weights=np.zeros((0, 3)),
-                energies=np.zeros((0, len(opts.band_edges) - 1)) if opts.include_energies else None,
-                spectrum=np.zeros((0, size >> 1)) if opts.include_spectrum else None,
+                energies=np.zeros((0, bands)) if opts.include_energies else None,
+                spectrum=np.zeros((0, bins)) if opts.include_spectrum else None,
             )
         windows = np.lib.stride_tricks.sliding_window_view(buffer, size)
-        # Row r of `windows` holds the fftSize samples that end at absolute sample start - size + r + size.
+        # Row r of `windows` holds the `size` samples that end at sample start + r.
         rows = end_array - start
         parts = []
         for first in range(0, rows.shape[0], BATCH_FRAMES):
@@ -328,7 +347,7 @@ class LipSyncEngine:
                     spectrum=stages["processed"] if opts.include_spectrum else None,
                 )
             )
-        return FrameBlock.concatenate(parts, len(opts.band_edges) - 1, size >> 1)
+        return FrameBlock.concatenate(parts, bands, bins)
 
 
 def analyze_buffer(samples, sample_rate: float, **options) -> FrameBlock:

@@ -10,8 +10,9 @@ from types import MappingProxyType
 #: Band edges of Llorach et al. (2016), eq. (4), in Hz at vocal-tract factor 1.
 PAPER_BAND_EDGES_HZ = (0, 500, 700, 3000, 6000)
 
-#: The analysis models the engine can run (``paper`` = Llorach et al. 2016 as its authors coded it).
-MODEL_NAMES = ("paper",)
+#: The analysis models the engine can run: ``paper`` is Llorach et al. (2016) as its authors coded it,
+#: ``default`` the project's own model (:mod:`lipsync_live.default_model`).
+MODEL_NAMES = ("paper", "default")
 
 
 def _preset(**values):
@@ -23,6 +24,15 @@ def _preset(**values):
 #: ``fftSize`` (samples); ``frameRate`` (analysis frames per second of audio, Hz); ``bandEdges`` (Hz).
 PRESETS = MappingProxyType(
     {
+        "default": _preset(
+            model="default",
+            sensitivity=0.5,
+            smoothing=0.4,
+            vocalTract=1,
+            fftSize=1024,
+            frameRate=100,
+            bandEdges=PAPER_BAND_EDGES_HZ,
+        ),
         "paper": _preset(
             model="paper",
             sensitivity=0.5,
@@ -48,4 +58,4 @@ PRESETS = MappingProxyType(
 PRESET_NAMES = tuple(PRESETS)
 
 #: The preset used when none is named.
-DEFAULT_PRESET = "paper"
+DEFAULT_PRESET = "default"

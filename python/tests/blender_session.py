@@ -113,5 +113,10 @@ settings.target = paper
 settings.mapping = "paper"
 run("rebake", bpy.ops.lipsync_live.bake)
 results["rebake_keys"] = keyframes(paper)
+# 6. The default preset (the project's own model) at 24 fps.
+settings.preset = "default"
+results["default_values"] = [settings.sensitivity, settings.smoothness, settings.vocal_tract]
+run("default", bpy.ops.lipsync_live.bake)
+results["default_keys"] = keyframes(paper)
 results["panel_registered"] = hasattr(bpy.types, "LIPSYNC_PT_panel")
 print("RESULTS " + json.dumps(results))

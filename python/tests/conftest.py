@@ -33,7 +33,7 @@ def pytest_terminal_summary(terminalreporter):
     terminalreporter.write_sep("-", "vector parity: max deviation per stage (relative to max(1, |expected|))")
     tolerances = load_json(VECTORS_DIR / "tolerances.json")
     for stage, deviation in PARITY_DEVIATIONS.items():
-        terminalreporter.write_line(f"{stage:>11}: {deviation:.3e}  (tolerance {tolerances.get(stage, 0):.0e})")
+        terminalreporter.write_line(f"{stage:>11}: {deviation:.3e}  (tolerance {tolerances.get(stage, tolerances['energies']):.0e})")
 
 
 @pytest.fixture(scope="session")

@@ -99,3 +99,10 @@ def test_no_matching_shape_key_is_a_clear_error(session):
 
 def test_rebaking_replaces_the_keys(session):
     assert session["rebake_keys"] == session["paper_keys"]
+
+
+def test_default_preset(session):
+    assert session["default_result"] == ["FINISHED"]
+    assert session["default_values"] == pytest.approx([0.5, 0.4, 1])
+    curves = expected_curves(24, {"kiss": "paper:kiss", "lipsClosed": "paper:lipsClosed", "mouthOpen": "paper:mouthOpen"}, preset="default")
+    assert_keys_match(session["default_keys"], curves, first_frame=1)

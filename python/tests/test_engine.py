@@ -24,10 +24,11 @@ def push_in_blocks(engine, samples, sizes):
     return blocks
 
 
-def test_block_size_does_not_change_the_frames():
-    whole = analyze_buffer(CLIP["samples"], CLIP["sampleRate"])
+@pytest.mark.parametrize("preset", ["paper", "default"])
+def test_block_size_does_not_change_the_frames(preset):
+    whole = analyze_buffer(CLIP["samples"], CLIP["sampleRate"], preset=preset)
     for sizes in ([1], [128], [7, 1000, 3, 389], [len(CLIP["samples"])]):
-        engine = LipSyncEngine(CLIP["sampleRate"])
+        engine = LipSyncEngine(CLIP["sampleRate"], preset=preset)
         blocks = push_in_blocks(engine, CLIP["samples"], sizes)
         ends = np.concatenate([block.end for block in blocks])
         weights = np.concatenate([block.weights for block in blocks])
@@ -68,7 +69,7 @@ def test_non_finite_samples_count_as_silence():
 def test_set_options_changes_parameters_without_losing_state():
     samples = np.array(CLIP["samples"])
     half = len(samples) // 2
-    engine = LipSyncEngine(CLIP["sampleRate"])
+    engine = LipSyncEngine(CLIP["sampleRate"], preset="paper")
     engine.push(samples[:half])
     engine.set_options(sensitivity=0.7)
     assert engine.options.sensitivity == 0.7 and engine.options.smoothing == 0.6
@@ -82,12 +83,16 @@ def test_set_options_changes_parameters_without_losing_state():
 
 
 def test_hop_size_and_energies_and_spectrum():
-    frames = analyze_buffer(CLIP["samples"], CLIP["sampleRate"], hop_size=256, include_energies=True, include_spectrum=True)
+    frames = analyze_buffer(CLIP["samples"], CLIP["sampleRate"], preset="paper", hop_size=256, include_energies=True, include_spectrum=True)
     assert frames.end[:3].tolist() == [256, 512, 768]
     assert frames.energies.shape == (len(frames), 4)
     assert frames.spectrum.shape == (len(frames), 512)
     frame = next(iter(frames))
     assert frame.time == 256 / CLIP["sampleRate"] and frame.energies.shape == (4,)
+    # The default model: six features per frame and the power spectrum of its 16 ms window (353 samples -> 512).
+    frames = analyze_buffer(CLIP["samples"], CLIP["sampleRate"], preset="default", include_energies=True, include_spectrum=True)
+    assert frames.energies.shape == (len(frames), 6) and frames.spectrum.shape == (len(frames), 256)
+    assert frames.end[:2].tolist() == [221, 441]  # 22050 / 100 = 220.5 rounds up, as in JavaScript
 
 
 @pytest.mark.parametrize(

@@ -96,7 +96,7 @@ def test_outputs_beside_inputs_and_under_out_dir(tmp_path):
         (["x.wav", "--smoothness", "2"], "--smoothness must be a number in [0, 0.999]"),
         (["x.wav", "--frame-rate", "abc"], '--frame-rate must be a number (got "abc")'),
         (["x.wav", "--frame-rate", "0"], "--frame-rate must be > 0"),
-        (["x.wav", "--preset", "nope"], "--preset must be one of paper, paper-male"),
+        (["x.wav", "--preset", "nope"], "--preset must be one of default, paper, paper-male"),
         (["x.wav", "-o", "a", "--out-dir", "b"], "not both"),
         (["x.wav", "--bogus"], "unrecognized arguments"),
     ],

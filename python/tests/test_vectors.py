@@ -54,11 +54,22 @@ def test_expected_vector(name, tolerances):
     sample_rate = vector["sampleRate"]
     options = resolve_options(preset=vector["preset"])
     assert options.fft_size == vector["params"]["fftSize"] and options.frame_rate == vector["params"]["frameRate"]
+    assert options.model == vector["params"]["model"]
+    is_default_model = options.model == "default"
 
-    frames = analyze_buffer(samples, sample_rate, preset=vector["preset"], include_energies=True)
+    frames = analyze_buffer(samples, sample_rate, preset=vector["preset"], include_energies=True, include_spectrum=is_default_model)
     expected_ends = vector["frames"]["end"]
     assert frames.end.tolist() == expected_ends, f"{name}: the frame clock (end sample of each frame) differs"
     assert frames.time.tolist() == vector["frames"]["time"], f"{name}: frame times differ"
+
+    if is_default_model:
+        # The default model's stages: the power spectrum of three frames, then its six features and the weights of every frame.
+        for spectrum in vector["spectra"]:
+            index = spectrum["frame"]
+            check_stage("powerDb", frames.spectrum[index], spectrum["powerDb"], tolerances["powerDb"], f"{name} frame {index}")
+        check_stage("features", frames.energies, vector["frames"]["energies"], tolerances["energies"], f"{name} (every frame)")
+        check_stage("weights", frames.weights, vector["frames"]["weights"], tolerances["weights"], f"{name} (every frame)")
+        return
 
     model = PaperModel(options, sample_rate)
     assert model.bins.tolist() == vector["bandBins"], f"{name}: band bins differ"

@@ -46,6 +46,9 @@ MAPPINGS = [
 _CHANNEL_ITEMS = [(ident, label, "") for ident, label in lipsync_bake.channel_choices()]
 
 
+_DEFAULTS = lipsync_presets.PRESETS[lipsync_presets.DEFAULT_PRESET]
+
+
 def _preset_items(self, context):
     return [(name, name, f"The {name} preset") for name in lipsync_presets.PRESET_NAMES]
 
@@ -82,9 +85,9 @@ class LIPSYNC_PG_settings(bpy.types.PropertyGroup):
     channels: CollectionProperty(type=LIPSYNC_PG_shape_key_channel)
     channel_index: IntProperty()
     preset: EnumProperty(name="Preset", items=_preset_items, update=_apply_preset)
-    sensitivity: FloatProperty(name="Sensitivity", description="Sensitivity δ (dimensionless, paper 0.5)", default=0.5, min=-10, max=10)
-    smoothness: FloatProperty(name="Smoothness", description="Smoothing τ per analysis frame (paper 0.6)", default=0.6, min=0, max=0.999)
-    vocal_tract: FloatProperty(name="Vocal tract", description="Vocal-tract factor γ (paper 1; about 0.8 for male voices)", default=1, min=0.5, max=2)
+    sensitivity: FloatProperty(name="Sensitivity", description="Sensitivity δ (dimensionless, paper 0.5)", default=_DEFAULTS["sensitivity"], min=-10, max=10)
+    smoothness: FloatProperty(name="Smoothness", description="Smoothing τ per analysis frame (paper 0.6)", default=_DEFAULTS["smoothing"], min=0, max=0.999)
+    vocal_tract: FloatProperty(name="Vocal tract", description="Vocal-tract factor γ (paper 1; about 0.8 for male voices)", default=_DEFAULTS["vocalTract"], min=0.5, max=2)
     replace: BoolProperty(name="Replace existing keys", description="Remove the shape keys' previous animation first", default=True)
     progress: FloatProperty(name="Progress", description="Share of the last bake done, in percent", subtype="PERCENTAGE", min=0, max=100, default=0)
 

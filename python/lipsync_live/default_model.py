@@ -1,0 +1,250 @@
+"""The project's own model (preset ``default``), mirroring ``src/core/default-model.ts``.
+
+A noise-floor-tracked, self-normalising version of the paper's band-energy idea. Per frame, on a
+16 ms Hann window: band powers in dB (jaw / F1 region, a low and a high band for rounding, a
+fricative band, two F1 bands, a voicing band); a noise floor per band that falls at once and rises
+slowly and a running speech peak that rises at once and decays slowly; a soft speech gate; the
+three weights from level and balances; attack/release smoothing in audio time.
+
+The spectra of all frames of a block are computed at once with numpy; the floors, peaks and
+smoothing, which carry from frame to frame, run frame by frame in plain floats in the TypeScript
+order of operations.
+"""
+
+from __future__ import annotations
+
+import math
+from types import MappingProxyType
+
+import numpy as np
+
+from .jsmath import js_round
+from .options import ResolvedOptions
+
+#: The constants of the model, in physical units (the values of ``DEFAULT_MODEL_TUNING`` in TypeScript).
+DEFAULT_MODEL_TUNING = MappingProxyType(
+    {
+        "windowMs": 16,
+        "openBand": (700, 2500),
+        "lowBand": (300, 900),
+        "highBand": (1800, 3000),
+        "fricativeBand": (3500, 8000),
+        "f1LowBand": (200, 500),
+        "f1HighBand": (550, 1100),
+        "f1StartDb": -5,
+        "f1SpanDb": 20,
+        "f1Floor": 0.3,
+        "speechBand": (250, 4000),
+        "floorRiseDbPerS": 3,
+        "peakDecayDbPerS": 4,
+        "openRangeDb": 30,
+        "digitalSilenceDb": -110,
+        "initialPeakDb": -30,
+        "silentPeakDecayDbPerS": 1,
+        "maxRangeDb": 50,
+        "relativeGateDb": 35,
+        "relativeGateSpanDb": 10,
+        "gateLowDb": 6,
+        "gateHighDb": 14,
+        "roundMeanS": 0.5,
+        "roundStartDb": 2,
+        "roundSpanDb": 8,
+        "fricativeStartDb": -10,
+        "fricativeSpanDb": 15,
+        "kissLevelGain": 2,
+        "attackRatio": 0.5,
+    }
+)
+
+POWER_EPSILON = 1e-14
+
+
+def _clamp01(value: float) -> float:
+    # JavaScript's clamp01: NaN becomes 0.
+    return 1.0 if value > 1 else (value if value > 0 else 0.0)
+
+
+def _js_max(a: float, b: float) -> float:
+    # Math.max: NaN if either is NaN (Python's max() depends on the argument order).
+    return math.nan if a != a or b != b else (a if a >= b else b)
+
+
+def _js_min(a: float, b: float) -> float:
+    return math.nan if a != a or b != b else (a if a <= b else b)
+
+
+def _next_power_of_two(value: int) -> int:
+    size = 32
+    while size < value:
+        size *= 2
+    return size
+
+
+class DefaultModel:
+    """The ``default`` model's state; it must see the frames in order.
+
+    Args:
+        options: Resolved engine options.
+        sample_rate: Sample rate in Hz.
+        hop_seconds: Hop between frames in seconds.
+    """
+
+    def __init__(self, options: ResolvedOptions, sample_rate: float, hop_seconds: float) -> None:
+        tuning = DEFAULT_MODEL_TUNING
+        self.sample_rate = sample_rate
+        #: Samples of history the model reads per frame (16 ms).
+        self.history_length = max(16, js_round((sample_rate * tuning["windowMs"]) / 1000))
+        #: Transform length (window zero-padded to a power of two).
+        self.fft_size = _next_power_of_two(self.history_length)
+        n = np.arange(self.history_length, dtype=np.float64)
+        self.window = 0.5 - 0.5 * np.cos((2 * np.pi * (n + 0.5)) / self.history_length)
+        self.bands = [0] * 14
+        self.speech_floor = 0.0
+        self.fricative_floor = 0.0
+        self.peak = 0.0
+        self.open_peak = 0.0
+        self.last_gate = 0.0
+        self.frames_seen = 0
+        self.round_mean = 0.0
+        self.round_mean_ready = False
+        self.primed = False
+        self.smooth_open = 0.0
+        self.smooth_kiss = 0.0
+        self.smooth_closed = 0.0
+        self.update(options, sample_rate, hop_seconds)
+
+    def update(self, options: ResolvedOptions, sample_rate: float, hop_seconds: float) -> None:
+        """Applies delta (a level trim: 0.5 neutral, 0.1 = 3 dB), tau (release time, as the paper's tau at 60 frames/s) and gamma."""
+        tuning = DEFAULT_MODEL_TUNING
+        self.hop_seconds = hop_seconds
+        self.trim_db = (options.sensitivity - 0.5) * 30
+        self.with_spectrum = options.include_spectrum
+        release_s = -1 / 60 / math.log(options.smoothing) if options.smoothing > 0 else 0
+        attack_s = release_s * tuning["attackRatio"]
+        self.release_rate = 1 - math.exp(-hop_seconds / release_s) if release_s > 0 else 1
+        self.attack_rate = 1 - math.exp(-hop_seconds / attack_s) if attack_s > 0 else 1
+        self.round_mean_rate = 1 - math.exp(-hop_seconds / tuning["roundMeanS"])
+        self.gamma = options.vocal_tract
+        bin_hz = sample_rate / self.fft_size
+        last = self.fft_size >> 1
+
+        def to_bin(hz):
+            return min(last, max(1, js_round(hz / bin_hz)))
+
+        names = ("openBand", "lowBand", "highBand", "fricativeBand", "f1LowBand", "f1HighBand")
+        for i, name in enumerate(names):
+            low, high = tuning[name]
+            self.bands[2 * i] = to_bin(low * self.gamma)
+            self.bands[2 * i + 1] = max(to_bin(high * self.gamma), self.bands[2 * i] + 1)
+        self.bands[12] = to_bin(tuning["speechBand"][0])
+        self.bands[13] = to_bin(tuning["speechBand"][1])
+
+    def reset(self) -> None:
+        """Forgets floors, peaks, means and smoothing."""
+        self.primed = False
+        self.frames_seen = 0
+        self.round_mean_ready = False
+        self.smooth_open = self.smooth_kiss = self.smooth_closed = 0.0
+
+    def _magnitudes(self, blocks: np.ndarray) -> np.ndarray:
+        blocks = np.asarray(blocks, dtype=np.float64)
+        blocks = np.where(np.isfinite(blocks), blocks, 0.0) * self.window
+        spectrum = np.fft.rfft(blocks, n=self.fft_size, axis=-1)[..., : self.fft_size >> 1]
+        re = spectrum.real
+        im = spectrum.imag
+        return np.sqrt(re * re + im * im) * (2 / self.history_length)
+
+    def _band_powers(self, magnitudes: np.ndarray) -> np.ndarray:
+        """(frames, 7) band powers in dB with the trim: open, low, high, fricative, f1 low, f1 high, speech."""
+        power = magnitudes * magnitudes
+        bins = power.shape[-1]
+        b = self.bands
+        pairs = [(b[0], b[1]), (b[2], b[3]), (b[4], b[5]), (b[6], b[7]), (b[8], b[9]), (b[10], b[11]), (b[12], b[13])]
+        out = np.empty((power.shape[0], len(pairs)))
+        for column, (low, high) in enumerate(pairs):
+            if high > bins:
+                # A band wholly above Nyquist reads past the spectrum in TypeScript and turns NaN there too.
+                out[:, column] = math.nan
+                continue
+            total = np.cumsum(power[:, low:high], axis=-1)[:, -1]
+            out[:, column] = 10 * np.log10(total + POWER_EPSILON) + self.trim_db
+        return out
+
+    def _follow(self, previous: float, target: float) -> float:
+        return previous + (target - previous) * (self.attack_rate if target > previous else self.release_rate)
+
+    def stages(self, blocks: np.ndarray) -> dict:
+        """Runs (frames, history_length) blocks in order; returns ``weights`` (frames, 3), ``energies``
+        (frames, 6: speech SNR dB, jaw level dB below peak, rounding dB, fricative balance dB, gate, gamma)
+        and ``processed`` (frames, fft_size / 2 power spectrum in dB, without the trim)."""
+        t = DEFAULT_MODEL_TUNING
+        magnitudes = self._magnitudes(blocks)
+        powers = self._band_powers(magnitudes).tolist()
+        count = len(powers)
+        weights = np.empty((count, 3))
+        energies = np.empty((count, 6))
+        dt = self.hop_seconds
+        for index, (open_db, low_db, high_db, fricative_db, f1_low_db, f1_high_db, speech_db) in enumerate(powers):
+            f1_balance = f1_high_db - f1_low_db
+            self.frames_seen += 1
+            filled = self.frames_seen * dt * self.sample_rate >= self.history_length
+            has_signal = filled and speech_db > t["digitalSilenceDb"] + self.trim_db
+            if has_signal and not self.primed:
+                self.speech_floor = speech_db
+                self.fricative_floor = fricative_db
+                self.peak = _js_max(speech_db, t["initialPeakDb"] + self.trim_db)
+                self.open_peak = self.peak - (speech_db - open_db)
+                self.primed = True
+            gate = 0.0
+            if has_signal:
+                decay = t["peakDecayDbPerS"] * self.last_gate + t["silentPeakDecayDbPerS"] * (1 - self.last_gate)
+                self.peak = _js_max(speech_db, self.peak - decay * dt)
+                rise = t["floorRiseDbPerS"] * dt
+                self.speech_floor = _js_max(_js_min(speech_db, self.speech_floor + rise), self.peak - t["maxRangeDb"])
+                self.fricative_floor = _js_min(fricative_db, self.fricative_floor + rise)
+                over_floor = _clamp01((speech_db - self.speech_floor - t["gateLowDb"]) / (t["gateHighDb"] - t["gateLowDb"]))
+                below_peak = _clamp01((speech_db - self.peak + t["relativeGateDb"]) / t["relativeGateSpanDb"])
+                gate = _js_min(over_floor, below_peak)
+                self.open_peak = _js_max(open_db, self.open_peak - t["peakDecayDbPerS"] * dt * gate)
+            self.last_gate = gate
+
+            jaw_weight = t["f1Floor"] + (1 - t["f1Floor"]) * _clamp01((f1_balance - t["f1StartDb"]) / t["f1SpanDb"])
+            open_level = _clamp01((open_db - self.open_peak + t["openRangeDb"]) / t["openRangeDb"])
+            open_target = open_level * gate * jaw_weight
+
+            balance = low_db - high_db
+            if gate > 0.5:
+                self.round_mean = (
+                    self.round_mean + self.round_mean_rate * (balance - self.round_mean) if self.round_mean_ready else balance
+                )
+                self.round_mean_ready = True
+            rounding = balance - self.round_mean
+            kiss_target = (
+                _clamp01((rounding - t["roundStartDb"]) / t["roundSpanDb"]) * gate * _clamp01(open_level * t["kissLevelGain"])
+            )
+            fricative_gate = (
+                _clamp01((fricative_db - self.fricative_floor - t["gateLowDb"]) / (t["gateHighDb"] - t["gateLowDb"]))
+                if has_signal
+                else 0.0
+            )
+            fricative_balance = fricative_db - open_db
+            closed_target = (
+                _clamp01((fricative_balance - t["fricativeStartDb"]) / t["fricativeSpanDb"]) * fricative_gate * gate
+            )
+
+            self.smooth_open = self._follow(self.smooth_open, open_target)
+            self.smooth_kiss = self._follow(self.smooth_kiss, kiss_target)
+            self.smooth_closed = self._follow(self.smooth_closed, closed_target)
+            weights[index] = (_clamp01(self.smooth_kiss), _clamp01(self.smooth_closed), _clamp01(self.smooth_open))
+            energies[index] = (
+                speech_db - self.speech_floor if has_signal else 0.0,
+                open_db - self.open_peak,
+                rounding,
+                fricative_balance,
+                gate,
+                self.gamma,
+            )
+        result = {"weights": weights, "energies": energies}
+        if self.with_spectrum:
+            result["processed"] = 10 * np.log10(magnitudes * magnitudes + POWER_EPSILON)
+        return result
