@@ -82,6 +82,7 @@ def _parser() -> argparse.ArgumentParser:
     analyze.add_argument("-f", "--format")
     analyze.add_argument("--rig")
     analyze.add_argument("--frame-rate")
+    analyze.add_argument("--extended-shapes")
     analyze.add_argument("-q", "--quiet", action="store_true")
     analyze.add_argument("-h", "--help", action="store_true")
     live = commands.add_parser("live", add_help=False)
@@ -114,6 +115,7 @@ result goes to standard output; otherwise each input gets a file (beside it, or 
   -f, --format NAME       {' | '.join(FORMAT_NAMES)} (default json)
       --rig NAME          channel names: {' | '.join(RIG_NAMES)} (default paper)
       --frame-rate HZ     output frames per second, > 0 and <= {MAX_FRAME_RATE} (default {DEFAULT_FRAME_RATE})
+      --extended-shapes S Rhubarb formats: which of G H X to use, e.g. "" for A-F only (default GHX)
   -q, --quiet             only error lines on stderr
 
 live: sends the weights every analysis frame as OSC over UDP.
@@ -365,6 +367,9 @@ def run_analyze(args, stdout, stderr) -> int:
     options = engine_options(args)
     format_name = _one_of("format", args.format, FORMAT_NAMES, "json")
     rig_name = _one_of("rig", args.rig, RIG_NAMES, "paper")
+    extended_shapes = "GHX" if args.extended_shapes is None else args.extended_shapes
+    if not re.fullmatch(r"[GHX]*", extended_shapes) or len(set(extended_shapes)) != len(extended_shapes):
+        raise UsageError(f'--extended-shapes must be letters from GHX, each at most once (got "{extended_shapes}")')
     exporter = EXPORTERS[format_name]
     jobs, failures, usage = plan_jobs(args.inputs, args.output, args.out_dir, exporter.extension)
     if usage is not None:
@@ -379,7 +384,7 @@ def run_analyze(args, stdout, stderr) -> int:
             stderr.write(f"{ERROR_PREFIX}{source}: {error}\n")
             failed += 1
             continue
-        chunks = exporter.export(track, rig_name, RIGS[rig_name])
+        chunks = exporter.export(track, rig_name, RIGS[rig_name], extended_shapes)
         if target is None:
             for chunk in chunks:
                 stdout.write(chunk)

@@ -65,17 +65,17 @@ def _delimited(track: LipTrack, rig_name: str, rig, separator: str) -> Iterable[
         yield "".join(lines)
 
 
-def export_csv(track: LipTrack, rig_name: str, rig) -> Iterable[str]:
+def export_csv(track: LipTrack, rig_name: str, rig, extended_shapes: str = "GHX") -> Iterable[str]:
     """``csv``: header ``time,<channel>,...``, then one line per output frame, 4 decimals."""
     return _delimited(track, rig_name, rig, ",")
 
 
-def export_tsv(track: LipTrack, rig_name: str, rig) -> Iterable[str]:
+def export_tsv(track: LipTrack, rig_name: str, rig, extended_shapes: str = "GHX") -> Iterable[str]:
     """``tsv``: the columns of ``csv``, separated by tabs."""
     return _delimited(track, rig_name, rig, "\t")
 
 
-def export_json(track: LipTrack, rig_name: str, rig) -> Iterable[str]:
+def export_json(track: LipTrack, rig_name: str, rig, extended_shapes: str = "GHX") -> Iterable[str]:
     """``json``: formatVersion, metadata (with ``rig``), channels and frames ``[[time, w1, ...], ...]``."""
     names = list(rig)
     metadata = {**track.metadata.as_json_object(), "rig": rig_name}
@@ -97,7 +97,7 @@ def export_json(track: LipTrack, rig_name: str, rig) -> Iterable[str]:
     yield "\n  ]\n}\n" if track.frame_count > 0 else "]\n}\n"
 
 
-def export_three_clip(track: LipTrack, rig_name: str, rig) -> Iterable[str]:
+def export_three_clip(track: LipTrack, rig_name: str, rig, extended_shapes: str = "GHX") -> Iterable[str]:
     """``three-clip``: a three.js ``AnimationClip`` JSON, one number track per channel on ``.morphTargetInfluences[name]``."""
     names = list(rig)
     clip_name = re.sub(r"\.[^.]*\Z", "", track.metadata.source)
@@ -119,21 +119,26 @@ def export_three_clip(track: LipTrack, rig_name: str, rig) -> Iterable[str]:
 #: Rhubarb Lip Sync's mouth shapes: A-F basic, G, H, X extended.
 MOUTH_SHAPES = ("A", "B", "C", "D", "E", "F", "G", "H", "X")
 
-#: Thresholds of :func:`shape_of` on weights in [0, 1] (see the Node CLI's rhubarb format).
+#: Thresholds of :func:`shape_of` per analysis model, on weights in [0, 1] (the Node CLI's values):
+#: the models spread their weights differently (the paper's kiss sits at 0.5-0.8 through voiced
+#: speech and its mouthOpen reaches only 0.1-0.3; the default model's mouthOpen spans 0-0.9).
 SHAPE_THRESHOLDS = {
-    "rest": 0.1,
-    "teeth": 0.4,
-    "closedJaw": 0.05,
-    "wide": 0.25,
-    "open": 0.15,
-    "tongue": 0.3,
-    "pucker": 0.7,
-    "round": 0.4,
+    "default": {"rest": 0.1, "teeth": 0.5, "closedJaw": 0.1, "wide": 0.6, "open": 0.3, "tongue": 0.3, "pucker": 0.5, "round": 0.25},
+    "paper": {"rest": 0.1, "teeth": 0.4, "closedJaw": 0.05, "wide": 0.25, "open": 0.15, "tongue": 0.3, "pucker": 0.7, "round": 0.4},
 }
+
+
+def thresholds_for_preset(preset: str) -> dict:
+    """The thresholds for a track made with the named preset (the default model's for an unknown name)."""
+    from .presets import PRESETS
+
+    return SHAPE_THRESHOLDS[PRESETS[preset]["model"] if preset in PRESETS else "default"]
+
+
 _FALLBACK = {"G": "B", "H": "C", "X": "A"}
 
 
-def shape_of(kiss: float, lips_closed: float, mouth_open: float) -> Optional[str]:
+def shape_of(kiss: float, lips_closed: float, mouth_open: float, t: Optional[dict] = None) -> Optional[str]:
     """The Rhubarb shape of one frame (first match wins), or None for rest.
 
     1. every weight below ``rest``: rest (A or X, decided by duration later);
@@ -143,8 +148,10 @@ def shape_of(kiss: float, lips_closed: float, mouth_open: float) -> Optional[str
     5. mouthOpen >= ``open``: H when lipsClosed >= ``tongue``, else C;
     6. kiss >= ``pucker``: F; kiss >= ``round``: E;
     7. otherwise B.
+
+    ``t`` is one entry of :data:`SHAPE_THRESHOLDS`; default the ``default`` model's.
     """
-    t = SHAPE_THRESHOLDS
+    t = SHAPE_THRESHOLDS["default"] if t is None else t
     if kiss < t["rest"] and lips_closed < t["rest"] and mouth_open < t["rest"]:
         return None
     if lips_closed >= t["teeth"] and mouth_open < t["closedJaw"]:
@@ -180,6 +187,7 @@ def mouth_cues(track: LipTrack, min_cue_duration: float = 0.05, max_closure_dura
     """
     frame_rate = track.metadata.frame_rate
     duration = track.metadata.duration
+    thresholds = thresholds_for_preset(track.metadata.preset)
     weights = track.weights.astype(np.float64).tolist()
     runs: List[MouthCue] = []
     for k in range(track.frame_count):
@@ -187,7 +195,7 @@ def mouth_cues(track: LipTrack, min_cue_duration: float = 0.05, max_closure_dura
         end = min((k + 1) / frame_rate, duration)
         if end <= start:
             break
-        value = shape_of(*weights[k]) or "rest"
+        value = shape_of(*weights[k], thresholds) or "rest"
         if runs and runs[-1].value == value:
             runs[-1].end = end
         else:
@@ -232,9 +240,9 @@ def _rounded_cues(cues: List[MouthCue]) -> List[dict]:
     return out
 
 
-def export_rhubarb_json(track: LipTrack, rig_name: str, rig) -> Iterable[str]:
+def export_rhubarb_json(track: LipTrack, rig_name: str, rig, extended_shapes: str = "GHX") -> Iterable[str]:
     """``rhubarb-json``: Rhubarb's ``--exportFormat json`` (metadata soundFile/duration, mouthCues), 2 decimals."""
-    cues = _rounded_cues(mouth_cues(track))
+    cues = _rounded_cues(mouth_cues(track, extended_shapes=extended_shapes))
     lines = [f'    {{ "start": {c["start"]}, "end": {c["end"]}, "value": "{c["value"]}" }}' for c in cues]
     yield (
         f'{{\n  "metadata": {{\n    "soundFile": {js_stringify(track.metadata.source)},\n'
@@ -242,12 +250,14 @@ def export_rhubarb_json(track: LipTrack, rig_name: str, rig) -> Iterable[str]:
     )
 
 
-def export_rhubarb_tsv(track: LipTrack, rig_name: str, rig) -> Iterable[str]:
-    """``rhubarb-tsv``: Rhubarb's ``--exportFormat tsv``: ``start<TAB>shape`` per cue, then ``end<TAB>X``."""
-    cues = _rounded_cues(mouth_cues(track))
+def export_rhubarb_tsv(track: LipTrack, rig_name: str, rig, extended_shapes: str = "GHX") -> Iterable[str]:
+    """``rhubarb-tsv``: Rhubarb's ``--exportFormat tsv``: ``start<TAB>shape`` per cue, then ``end<TAB>X``
+    (``A`` when X is not among the extended shapes: Rhubarb closes with the idle shape)."""
+    cues = _rounded_cues(mouth_cues(track, extended_shapes=extended_shapes))
     text = "".join(f'{c["start"]}\t{c["value"]}\n' for c in cues)
     end = cues[-1]["end"] if cues else to_fixed(track.metadata.duration, 2)
-    yield text + f"{end}\tX\n"
+    idle = "X" if "X" in extended_shapes else "A"
+    yield text + f"{end}\t{idle}\n"
 
 
 @dataclass(frozen=True)
@@ -257,7 +267,7 @@ class Exporter:
     name: str
     extension: str
     description: str
-    export: Callable[[LipTrack, str, Mapping], Iterable[str]]
+    export: Callable[..., Iterable[str]]
 
 
 #: Every exporter by ``--format`` name, in the Node CLI's order.

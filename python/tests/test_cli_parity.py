@@ -92,15 +92,19 @@ def test_formats_and_rigs_are_byte_identical(inputs, tmp_path, format_name, rig)
 @pytest.mark.parametrize(
     "options",
     [
-        ["--frame-rate", "24"],
-        ["--frame-rate", "29.97"],
-        ["--frame-rate", "1000"],
-        ["--preset", "paper-male", "--sensitivity", "0.62", "--smoothness", "0.3", "--vocal-tract", "0.9"],
-        ["--smoothness", "0"],
+        ["-f", "json", "--frame-rate", "24"],
+        ["-f", "json", "--frame-rate", "29.97"],
+        ["-f", "csv", "--frame-rate", "1000"],
+        ["-f", "json", "--preset", "paper-male", "--sensitivity", "0.62", "--smoothness", "0.3", "--vocal-tract", "0.9"],
+        ["-f", "json", "--preset", "default", "--sensitivity", "0.4", "--smoothness", "0", "--vocal-tract", "1.2"],
+        ["-f", "csv", "--preset", "paper", "--rig", "arkit"],
+        ["-f", "rhubarb-tsv", "--preset", "paper"],
+        ["-f", "rhubarb-json", "--preset", "paper", "--extended-shapes", ""],
+        ["-f", "rhubarb-tsv", "--extended-shapes", "GX"],
     ],
 )
 def test_options_are_byte_identical(inputs, tmp_path, options):
-    compare_folders(inputs, tmp_path, ["-f", "json", *options])
+    compare_folders(inputs, tmp_path, options)
 
 
 def test_standard_output_is_byte_identical(inputs):

@@ -12,7 +12,7 @@ import pytest
 
 from conftest import FIXTURES_DIR, PYTHON_DIR, REPO_ROOT, node_binary
 from lipsync_live.jsformat import fixed4, js_number, js_stringify, to_fixed
-from lipsync_live.formats import fixed4_all, shape_of
+from lipsync_live.formats import SHAPE_THRESHOLDS, fixed4_all, shape_of
 from lipsync_live.rigs import RIGS
 
 SPEECH = FIXTURES_DIR / "speech-22050.wav"
@@ -59,6 +59,7 @@ def test_json_document():
 
 
 def test_rhubarb_formats():
+    assert analyze(str(SPEECH), "-f", "rhubarb-tsv", "--extended-shapes", "GH").stdout.decode().splitlines()[-1] == "4.40\tA"
     tsv = analyze(str(SPEECH), "-f", "rhubarb-tsv").stdout.decode().splitlines()
     assert tsv[0].startswith("0.00\t") and tsv[-1] == "4.40\tX"
     starts = [float(line.split("\t")[0]) for line in tsv]
@@ -67,7 +68,9 @@ def test_rhubarb_formats():
     cues = json.loads(analyze(str(SPEECH), "-f", "rhubarb-json").stdout)["mouthCues"]
     assert cues[0]["start"] == 0 and cues[-1]["end"] == 4.4
     assert all(a["end"] == b["start"] for a, b in zip(cues, cues[1:]))
-    assert shape_of(0, 0, 0) is None and shape_of(0, 0.5, 0) == "G" and shape_of(0.1, 0.2, 0.3) == "D"
+    paper = SHAPE_THRESHOLDS["paper"]
+    assert shape_of(0, 0, 0, paper) is None and shape_of(0, 0.5, 0, paper) == "G" and shape_of(0.1, 0.2, 0.3, paper) == "D"
+    assert shape_of(0.1, 0.2, 0.3) == "C" and shape_of(0.1, 0.2, 0.7) == "D"  # the default model's thresholds
 
 
 def test_three_clip():
@@ -99,6 +102,7 @@ def test_outputs_beside_inputs_and_under_out_dir(tmp_path):
         (["x.wav", "--preset", "nope"], "--preset must be one of default, paper, paper-male"),
         (["x.wav", "-o", "a", "--out-dir", "b"], "not both"),
         (["x.wav", "--bogus"], "unrecognized arguments"),
+        (["x.wav", "--extended-shapes", "GGX"], "--extended-shapes must be letters from GHX"),
     ],
 )
 def test_usage_errors_exit_2(args, fragment):
