@@ -48,6 +48,43 @@ def test_window(name, tolerances):
 
 @pytest.mark.parametrize("name", MANIFEST["expected"])
 def test_expected_vector(name, tolerances):
+    verify_vector(name, tolerances)
+
+
+def test_a_port_mistake_fails_at_the_stage_where_it_happens(monkeypatch, tolerances):
+    import lipsync_live.analyser as analyser_module
+    import lipsync_live.engine as engine_module
+
+    # The deliberately broken runs below must not count in the parity summary.
+    monkeypatch.setattr(__name__ + ".PARITY_DEVIATIONS", {})
+
+    # A Blackman window with the wrong alpha: the frame clock and bins still agree, the magnitudes do not.
+    real_window = analyser_module.blackman_window
+    with monkeypatch.context() as patch:
+        patch.setattr(analyser_module, "blackman_window", lambda length, alpha=0.16: real_window(length, 0.2))
+        with pytest.raises(AssertionError, match="stage magnitudes drifts"):
+            verify_vector("expected/paper--speech.json", tolerances)
+    # Smoothing in dB instead of on linear magnitudes: the magnitudes agree, the smoothed values do not.
+    real_smooth = analyser_module.SpectrumAnalyser.smooth
+
+    def smooth_in_decibels(self, magnitudes):
+        with np.errstate(divide="ignore"):
+            decibels = 20 * np.log10(magnitudes)
+        return 10 ** (real_smooth(self, np.where(np.isfinite(decibels), decibels, 0.0)) / 20)
+
+    with monkeypatch.context() as patch:
+        patch.setattr(analyser_module.SpectrumAnalyser, "smooth", smooth_in_decibels)
+        with pytest.raises(AssertionError, match="stage smoothed drifts"):
+            verify_vector("expected/paper--speech.json", tolerances)
+    # Band edges one bin off: caught by the band-bin check before any spectrum is compared.
+    real_bins = engine_module.band_bins
+    with monkeypatch.context() as patch:
+        patch.setattr(engine_module, "band_bins", lambda *args: real_bins(*args) + 1)
+        with pytest.raises(AssertionError, match="band bins differ"):
+            verify_vector("expected/paper--speech.json", tolerances)
+
+
+def verify_vector(name, tolerances):
     vector = load_json(VECTORS_DIR / name)
     source = load_json(VECTORS_DIR / vector["input"])
     samples = np.array(source["samples"], dtype=np.float64)
