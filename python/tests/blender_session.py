@@ -42,7 +42,7 @@ def keyframes(obj):
             out[block.name] = {
                 "points": [[p.co[0], p.co[1]] for p in curve.keyframe_points],
                 "interpolation": sorted({p.interpolation for p in curve.keyframe_points}),
-                "at": {str(f): curve.evaluate(f) for f in (1.0, 30.0, 60.0)},
+                "evaluated": [curve.evaluate(float(f)) for f in range(1, 106)],
             }
     return out
 
@@ -118,5 +118,18 @@ settings.preset = "default"
 results["default_values"] = [settings.sensitivity, settings.smoothness, settings.vocal_tract]
 run("default", bpy.ops.lipsync_live.bake)
 results["default_keys"] = keyframes(paper)
+# 7. A FLAC (written by Blender's own audio library) is decoded by Blender, not by the WAV reader.
+import os
+import tempfile
+
+import aud
+
+flac = os.path.join(tempfile.mkdtemp(), "speech.flac")
+aud.Sound(speech).write(flac, rate=22050, channels=aud.CHANNELS_MONO, format=aud.FORMAT_S16, container=aud.CONTAINER_FLAC, codec=aud.CODEC_FLAC)
+settings.preset = "paper"
+settings.filepath = flac
+run("flac", bpy.ops.lipsync_live.bake)
+results["flac_keys"] = keyframes(paper)
+settings.filepath = speech
 results["panel_registered"] = hasattr(bpy.types, "LIPSYNC_PT_panel")
 print("RESULTS " + json.dumps(results))

@@ -106,3 +106,14 @@ def test_default_preset(session):
     assert session["default_values"] == pytest.approx([0.5, 0.4, 1])
     curves = expected_curves(24, {"kiss": "paper:kiss", "lipsClosed": "paper:lipsClosed", "mouthOpen": "paper:mouthOpen"}, preset="default")
     assert_keys_match(session["default_keys"], curves, first_frame=1)
+
+
+def test_a_flac_decodes_through_blender(session):
+    # Blender's decoder scales 16-bit samples slightly differently from the WAV reader (within one LSB),
+    # so the keys are close to, not equal to, those of the WAV.
+    assert session["flac_result"] == ["FINISHED"]
+    for name, wav_key in session["paper_keys"].items():
+        flac = np.array(session["flac_keys"][name]["evaluated"])
+        wav = np.array(wav_key["evaluated"])
+        assert wav.max() > 0.05, name
+        assert np.abs(flac - wav).max() < 0.02, name
