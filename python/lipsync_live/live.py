@@ -94,23 +94,34 @@ def raw_float32_blocks(stream: BinaryIO) -> Iterator[np.ndarray]:
 
 
 def microphone_blocks(sample_rate: int, device=None) -> Iterator[np.ndarray]:
-    """Blocks from the default (or given) input device through ``sounddevice``; runs until interrupted."""
+    """Blocks from the default (or given) input device through ``sounddevice``; runs until interrupted.
+
+    Raises:
+        LipSyncError: at once (not on the first block) when ``sounddevice`` is not installed.
+    """
     try:
-        import sounddevice  # noqa: PLC0415 - optional dependency, only for the microphone
+        import sounddevice  # optional dependency, only for the microphone
     except ImportError:
         raise LipSyncError("the microphone needs the sounddevice package: pip install 'lipsync-live[mic]'") from None
     import queue
 
-    blocks: "queue.Queue[np.ndarray]" = queue.Queue()
+    def blocks() -> Iterator[np.ndarray]:
+        pending: "queue.Queue[np.ndarray]" = queue.Queue()
 
-    def on_audio(data, frames, time_info, status):  # noqa: ARG001 - sounddevice's callback signature
-        blocks.put(data[:, 0].copy())
+        def on_audio(data, frames, time_info, status):  # sounddevice's callback signature
+            pending.put(data[:, 0].copy())
 
-    with sounddevice.InputStream(
-        samplerate=sample_rate, channels=1, dtype="float32", blocksize=LIVE_BLOCK_SAMPLES, device=device, callback=on_audio
-    ):
-        while True:
-            yield blocks.get()
+        try:
+            stream = sounddevice.InputStream(
+                samplerate=sample_rate, channels=1, dtype="float32", blocksize=LIVE_BLOCK_SAMPLES, device=device, callback=on_audio
+            )
+        except Exception as error:  # PortAudio reports a missing or busy device with its own error types
+            raise LipSyncError(f"cannot open the microphone ({error})") from None
+        with stream:
+            while True:
+                yield pending.get()
+
+    return blocks()
 
 
 def run_live(

@@ -157,3 +157,14 @@ def test_live_bad_input_file(tmp_path):
     completed = run_command(["live", "--osc", "127.0.0.1:9", "--input", str(bad)])
     assert completed.returncode == 1
     assert completed.stderr.decode().startswith("lipsync-live: ") and "Traceback" not in completed.stderr.decode()
+
+
+def test_microphone_without_sounddevice_is_a_clear_error():
+    import importlib.util
+
+    if importlib.util.find_spec("sounddevice") is not None:
+        pytest.skip("sounddevice is installed: this checks the message shown when it is not")
+    completed = run_command(["live", "--osc", "127.0.0.1:9"])
+    stderr = completed.stderr.decode()
+    assert completed.returncode == 1
+    assert "lipsync-live: the microphone needs the sounddevice package" in stderr and "Traceback" not in stderr
