@@ -23,7 +23,7 @@ from .engine import LipSyncEngine
 from .errors import ERROR_PREFIX, LipSyncError
 from .formats import EXPORTERS, FORMAT_NAMES
 from .options import MAX_SAMPLE_RATE, MIN_SAMPLE_RATE, resolve_options
-from .presets import DEFAULT_PRESET, PRESET_NAMES
+from .presets import DEFAULT_PRESET, PRESET_NAMES, PRESETS
 from .rigs import RIG_NAMES, RIGS
 from .track import LipTrack, TrackBuilder, TrackMetadata
 from .wav import READ_BLOCK_BYTES, WavFormatError, WavReader
@@ -131,9 +131,9 @@ live: sends the weights every analysis frame as OSC over UDP.
 
 Analysis (both commands; defaults come from the preset)
       --preset NAME       {' | '.join(PRESET_NAMES)} (default {DEFAULT_PRESET})
-      --sensitivity D     sensitivity delta, dimensionless, -10 ... 10 (paper 0.5)
-      --smoothness T      smoothing tau per analysis frame, 0 ... 0.999 (paper 0.6)
-      --vocal-tract G     vocal-tract factor gamma, 0.5 ... 2 (paper 1; about 0.8 for male voices)
+      --sensitivity D     sensitivity delta, dimensionless, -10 ... 10 ({DEFAULT_PRESET} {PRESETS[DEFAULT_PRESET]["sensitivity"]})
+      --smoothness T      smoothing tau per analysis frame, 0 ... 0.999 ({DEFAULT_PRESET} {PRESETS[DEFAULT_PRESET]["smoothing"]})
+      --vocal-tract G     vocal-tract factor gamma, 0.5 ... 2 ({DEFAULT_PRESET} {PRESETS[DEFAULT_PRESET]["vocalTract"]}; about 0.8 for male voices)
 
   -h, --help              this text
   -v, --version           the version

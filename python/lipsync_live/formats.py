@@ -123,8 +123,8 @@ MOUTH_SHAPES = ("A", "B", "C", "D", "E", "F", "G", "H", "X")
 #: the models spread their weights differently (the paper's kiss sits at 0.5-0.8 through voiced
 #: speech and its mouthOpen reaches only 0.1-0.3; the default model's mouthOpen spans 0-0.9).
 SHAPE_THRESHOLDS = {
-    "default": {"rest": 0.1, "teeth": 0.5, "closedJaw": 0.1, "wide": 0.6, "open": 0.3, "tongue": 0.3, "pucker": 0.5, "round": 0.25},
-    "paper": {"rest": 0.1, "teeth": 0.4, "closedJaw": 0.05, "wide": 0.25, "open": 0.15, "tongue": 0.3, "pucker": 0.7, "round": 0.4},
+    "default": {"rest": 0.1, "teeth": 0.5, "closedJaw": 0.1, "wide": 0.6, "open": 0.3, "tongue": 0.3, "pucker": 0.5, "round": 0.25, "roundOverOpen": 1},
+    "paper": {"rest": 0.1, "teeth": 0.4, "closedJaw": 0.05, "wide": 0.25, "open": 0.15, "tongue": 0.3, "pucker": 0.7, "round": 0.4, "roundOverOpen": 4},
 }
 
 
@@ -144,10 +144,12 @@ def shape_of(kiss: float, lips_closed: float, mouth_open: float, t: Optional[dic
     1. every weight below ``rest``: rest (A or X, decided by duration later);
     2. lipsClosed >= ``teeth`` and mouthOpen < ``closedJaw``: G;
     3. lipsClosed above both other weights: B;
-    4. mouthOpen >= ``wide``: D;
-    5. mouthOpen >= ``open``: H when lipsClosed >= ``tongue``, else C;
-    6. kiss >= ``pucker``: F; kiss >= ``round``: E;
-    7. otherwise B.
+    4. kiss >= ``round`` and kiss >= ``roundOverOpen`` * mouthOpen: F when kiss >= ``pucker``, else E
+       (strong rounding wins over opening);
+    5. mouthOpen >= ``wide``: D;
+    6. mouthOpen >= ``open``: H when lipsClosed >= ``tongue``, else C;
+    7. kiss >= ``pucker``: F; kiss >= ``round``: E;
+    8. otherwise B.
 
     ``t`` is one entry of :data:`SHAPE_THRESHOLDS`; default the ``default`` model's.
     """
@@ -158,6 +160,8 @@ def shape_of(kiss: float, lips_closed: float, mouth_open: float, t: Optional[dic
         return "G"
     if lips_closed > kiss and lips_closed > mouth_open:
         return "B"
+    if kiss >= t["round"] and kiss >= t["roundOverOpen"] * mouth_open:
+        return "F" if kiss >= t["pucker"] else "E"
     if mouth_open >= t["wide"]:
         return "D"
     if mouth_open >= t["open"]:

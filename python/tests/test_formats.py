@@ -71,6 +71,7 @@ def test_rhubarb_formats():
     paper = SHAPE_THRESHOLDS["paper"]
     assert shape_of(0, 0, 0, paper) is None and shape_of(0, 0.5, 0, paper) == "G" and shape_of(0.1, 0.2, 0.3, paper) == "D"
     assert shape_of(0.1, 0.2, 0.3) == "C" and shape_of(0.1, 0.2, 0.7) == "D"  # the default model's thresholds
+    assert shape_of(0.8, 0, 0.15, paper) == "F" and shape_of(0.5, 0, 0.2, paper) == "C"  # strong rounding wins over opening
 
 
 def test_three_clip():
