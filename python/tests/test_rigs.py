@@ -48,3 +48,21 @@ def test_bad_rigs():
         resolve_rig({"a": {"smile": 1}})
     with pytest.raises(LipSyncError, match="finite number"):
         resolve_rig({"a": {"kiss": float("nan")}})
+
+
+def test_format_tables_match_typescript():
+    node = node_binary()
+    formats = REPO_ROOT / "dist" / "core" / "formats" / "index.js"
+    if node is None:
+        pytest.skip("node is not installed")
+    if not formats.exists():
+        pytest.skip(f"{formats} is missing: the TypeScript formats are not built on this branch yet")
+    from lipsync_live.formats import FORMAT_NAMES, SHAPE_THRESHOLDS
+
+    completed = subprocess.run(
+        [node, "--input-type=module", "-e", "const m = await import('./dist/core/formats/index.js'); process.stdout.write(JSON.stringify({ names: m.FORMAT_NAMES, thresholds: m.SHAPE_THRESHOLDS }));"],
+        capture_output=True, text=True, cwd=REPO_ROOT, timeout=60, check=True,
+    )  # fmt: skip
+    typescript = json.loads(completed.stdout)
+    assert list(FORMAT_NAMES) == typescript["names"]
+    assert SHAPE_THRESHOLDS == typescript["thresholds"], "the Rhubarb shape thresholds differ from src/core/formats/rhubarb.ts"
