@@ -126,6 +126,7 @@ export class DefaultModel {
   private openPeak = 0;
   private lastGate = 0;
   private framesSeen = 0;
+  private sawDigitalSilence = false;
   private primed = false;
   private smoothOpen = 0;
   private smoothKiss = 0;
@@ -194,6 +195,7 @@ export class DefaultModel {
   reset(): void {
     this.primed = false;
     this.framesSeen = 0;
+    this.sawDigitalSilence = false;
     this.smoothOpen = this.smoothKiss = this.smoothClosed = 0;
   }
 
@@ -245,11 +247,15 @@ export class DefaultModel {
     // silence says nothing about the room's noise either.
     const filled = this.framesSeen * dt * this.sampleRate >= length;
     const hasSignal = filled && speechDb > t.digitalSilenceDb + this.trimDb;
+    if (filled && !hasSignal) this.sawDigitalSilence = true;
     if (hasSignal && !this.primed) {
-      this.speechFloor = speechDb;
-      this.fricativeFloor = fricativeDb;
       this.peak = Math.max(speechDb, t.initialPeakDb + this.trimDb);
       this.openPeak = this.peak - (speechDb - openDb);
+      // A live input starts with its own noise, which is the floor. Audio that starts in digital silence
+      // (a file, a TTS voice) begins with speech instead: its floor is put where the relative gate starts, below the peak.
+      const below = this.sawDigitalSilence ? this.peak - t.relativeGateDb - speechDb : 0;
+      this.speechFloor = speechDb + Math.min(0, below);
+      this.fricativeFloor = fricativeDb + Math.min(0, below);
       this.primed = true;
     }
     let gate = 0;

@@ -62,6 +62,21 @@ describe('the default preset', () => {
     }
   });
 
+  it('opens for a steady vowel that starts after digital silence, and keeps it open', () => {
+    const fs = 48000;
+    const input = new Float32Array(fs * 3);
+    for (let h = 1; h * 150 < 4000; h++) {
+      const f = h * 150;
+      const gain = [800, 1200, 2500].reduce((g, formant) => g + 1 / (1 + ((f - formant) / 120) ** 2), 0) / h;
+      for (let i = fs / 2; i < input.length; i++)
+        input[i] = (input[i] as number) + 0.1 * gain * Math.sin((2 * Math.PI * f * i) / fs);
+    }
+    const frames = analyzeBuffer(input, fs);
+    const during = frames.filter((f) => f.time > 0.6);
+    expect(Math.min(...during.map((f) => f.mouthOpen))).toBeGreaterThan(0.3);
+    for (const f of frames.filter((f) => f.time < 0.49)) expect(f.mouthOpen).toBe(0);
+  });
+
   it('maps a quiet and a loud input to the same mouth (automatic level)', () => {
     const times = grid(4.3);
     const reference = holdAt(analyzeBuffer(speech.samples, 48000), times, 'mouthOpen');
