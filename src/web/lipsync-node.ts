@@ -1,0 +1,722 @@
+import { LipSyncEngine } from '../core/engine.js';
+import { applySensitivity, bandBins, bandEnergies } from '../core/bands.js';
+import { paperRules, type LipWeights } from '../core/rules.js';
+import { assertSampleRate, resolveOptions, type LipSyncOptions, type ResolvedOptions } from '../core/options.js';
+import { LipSyncError } from '../core/errors.js';
+import { LipSyncWebError } from './errors.js';
+import { TypedEmitter, type Unsubscribe } from './events.js';
+import { describeAutoplay, isOfflineContext } from './autoplay.js';
+import { loadLipSyncWorklet } from './worklet-loader.js';
+import {
+  FRAME_HEADER,
+  PROCESSOR_NAME,
+  SHARED_BYTES,
+  SHARED_CAPACITY,
+  SHARED_HEADER_INTS,
+  type FromProcessor,
+  type ProcessorConfig,
+  type ToProcessor,
+} from './protocol.js';
+
+/** Where the analysis runs: `worklet` on the render thread (default), `analyser` through an AnalyserNode (the paper's path). */
+export type LipSyncBackend = 'worklet' | 'analyser';
+
+/** How worklet frames reach the main thread. */
+export type FrameTransport = 'message' | 'shared';
+
+/**
+ * The node's state, for the UI:
+ * `running` (frames flow), `suspended` (the context is suspended, e.g. by the autoplay policy),
+ * `ended` (every source ended, e.g. the track stopped), `closed` (the context was closed),
+ * `disposed` ({@link LipSyncNode.dispose} was called).
+ */
+export type LipSyncState = 'running' | 'suspended' | 'ended' | 'closed' | 'disposed';
+
+/** Default hop of the worklet backend in samples (5.3 ms at 48 kHz) when neither `hopSize` nor `frameRate` is given. */
+export const DEFAULT_WORKLET_HOP = 256;
+
+/** Default time, in seconds, of exactly-zero input after which `silent-input` is reported. */
+export const DEFAULT_SILENCE_TIMEOUT = 2;
+
+/** One frame as the live node delivers it. */
+export interface WebLipSyncFrame extends LipWeights {
+  /** End of the analysed audio in seconds since the node began analysing (the offline engine's `time`). */
+  time: number;
+  /** End of the analysed audio on the context clock (`AudioContext.currentTime`), in seconds. */
+  contextTime: number;
+  /** Band energies E[m], when `includeEnergies` is set. */
+  energies?: Float64Array;
+  /** Processed spectrum Ŷ[k], when `includeSpectrum` is set. */
+  spectrum?: Float64Array;
+}
+
+/** Events of a {@link LipSyncNode}. */
+export interface LipSyncEvents {
+  /** A new frame (a fresh object, safe to keep). */
+  frame: WebLipSyncFrame;
+  /** The node's state changed. */
+  state: LipSyncState;
+  /** Something the user should know: see {@link LipSyncWebError} codes. */
+  error: LipSyncWebError;
+}
+
+/** Options of {@link createLipSync}: the engine options plus the browser-side ones. */
+export interface CreateLipSyncOptions extends LipSyncOptions {
+  /** Analysis backend; default `'worklet'` (falls back to `'analyser'` where AudioWorklet is unavailable, unless `fallback` is false). */
+  backend?: LipSyncBackend;
+  /** Fall back to the analyser backend when the worklet cannot run; default true. */
+  fallback?: boolean;
+  /** URL of `lipsync.worklet.js`; default: the file next to this module (`new URL('./lipsync.worklet.js', import.meta.url)`). */
+  workletUrl?: string | URL;
+  /** `'auto'` (default) uses a SharedArrayBuffer when the page is cross-origin isolated, else messages. */
+  transport?: 'auto' | FrameTransport;
+  /** Seconds of exactly-zero input before a `silent-input` error; default 2; 0 disables. */
+  silenceTimeout?: number;
+  /**
+   * When the analyser backend reads its AnalyserNode: `'animation-frame'` (default where
+   * requestAnimationFrame exists and the context is realtime) or `'manual'` (call {@link LipSyncNode.update}).
+   */
+  readMode?: 'animation-frame' | 'manual';
+  /** Listeners attached before anything can happen, so that no early event is missed. */
+  listeners?: { [K in keyof LipSyncEvents]?: (value: LipSyncEvents[K]) => void };
+}
+
+/** A source connected into a node (see the `connect…` helpers); the node disposes it on dispose. */
+export interface AttachedSource {
+  /** Human-readable kind, used in messages. */
+  readonly kind: string;
+  /** Explains a silent input, or returns null when silence is expected (e.g. a paused element). */
+  describeSilence(): string | null;
+  /** Returns an error when the source has ended (checked on every update), else null. */
+  checkEnded(): LipSyncWebError | null;
+  /** Disconnects the source from the node and releases what it owns. */
+  dispose(): void;
+}
+
+const WEB_KEYS = ['backend', 'fallback', 'workletUrl', 'transport', 'silenceTimeout', 'readMode', 'listeners'] as const;
+
+function engineOptions(options: CreateLipSyncOptions): LipSyncOptions {
+  const copy: Record<string, unknown> = { ...options };
+  for (const key of WEB_KEYS) delete copy[key];
+  return copy as LipSyncOptions;
+}
+
+function restFrame(): WebLipSyncFrame {
+  return { time: 0, contextTime: 0, kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+}
+
+/**
+ * A live lip-sync analysis node. Connect any AudioNode into {@link LipSyncNode.input}
+ * (or use a `connect…` helper), read {@link LipSyncNode.weights} in your render loop, or
+ * subscribe to `frame` events. Created by {@link createLipSync}.
+ */
+export class LipSyncNode {
+  /** The context the node lives in (never created by the library). */
+  readonly context: BaseAudioContext;
+  /** Connect sources here. A unity GainNode, so the backend can change behind it. */
+  readonly input: GainNode;
+  private backendName: LipSyncBackend;
+  private readonly emitter = new TypedEmitter<LipSyncEvents>();
+  private readonly shadow: LipSyncEngine;
+  private hopFromUser: boolean;
+  private readonly latest: WebLipSyncFrame = restFrame();
+  private currentState: LipSyncState;
+  private error: LipSyncWebError | null = null;
+  private readonly sources = new Set<AttachedSource>();
+  private readonly silenceTimeout: number;
+  private readonly onContextState = () => this.refreshState();
+  private worklet: AudioWorkletNode | null = null;
+  private sharedInts: Int32Array | null = null;
+  private sharedFrames: Float64Array | null = null;
+  private sharedRead = 0;
+  private analyser: AnalyserNode | null = null;
+  private spectrumData: Float32Array<ArrayBuffer> | null = null;
+  private timeData: Float32Array<ArrayBuffer> | null = null;
+  private processed: Float64Array | null = null;
+  private bins: Int32Array | null = null;
+  private energies: Float64Array | null = null;
+  private analyserOrigin = -1;
+  private lastRead = -1;
+  private zeroSince = -1;
+  private silentReported = false;
+  private animationHandle = 0;
+  private readonly animate = () => this.onAnimationFrame();
+  private readMode: 'animation-frame' | 'manual';
+  private disposedAck: Promise<void> = Promise.resolve();
+  private resolveDisposed: (() => void) | null = null;
+  private endedSources = false;
+
+  /** @internal Use {@link createLipSync}. */
+  constructor(context: BaseAudioContext, options: CreateLipSyncOptions, fallbackReason: LipSyncWebError | null) {
+    this.context = context;
+    this.hopFromUser = options.hopSize !== undefined || options.frameRate !== undefined;
+    const core = engineOptions(options);
+    const backend: LipSyncBackend = fallbackReason ? 'analyser' : (options.backend ?? 'worklet');
+    if (backend === 'worklet' && !this.hopFromUser) core.hopSize = DEFAULT_WORKLET_HOP;
+    this.shadow = new LipSyncEngine(context.sampleRate, core);
+    this.backendName = backend;
+    this.silenceTimeout = options.silenceTimeout ?? DEFAULT_SILENCE_TIMEOUT;
+    const realtime = !isOfflineContext(context) && typeof requestAnimationFrame === 'function';
+    this.readMode = options.readMode ?? (realtime ? 'animation-frame' : 'manual');
+    for (const key of Object.keys(options.listeners ?? {}) as (keyof LipSyncEvents)[]) {
+      const listener = options.listeners?.[key];
+      if (listener) this.emitter.on(key, listener as (value: unknown) => void);
+    }
+    this.input = context.createGain();
+    if (backend === 'worklet') this.startWorklet(options, core);
+    else this.startAnalyser();
+    context.addEventListener('statechange', this.onContextState);
+    this.currentState = this.deriveState();
+    if (fallbackReason) this.report(fallbackReason);
+    if (this.currentState === 'suspended' && !isOfflineContext(context)) this.report(this.suspendedError());
+    this.scheduleAnimation();
+  }
+
+  /** The backend actually running (after any fallback). */
+  get backend(): LipSyncBackend {
+    return this.backendName;
+  }
+
+  /** How frames reach the main thread: `shared` (SharedArrayBuffer), `message`, or `null` for the analyser backend. */
+  get transport(): FrameTransport | null {
+    if (!this.worklet) return null;
+    return this.sharedInts ? 'shared' : 'message';
+  }
+
+  /**
+   * The latest weights, synchronously, for the render loop. The object is updated in place:
+   * read its fields, do not keep it. All weights are 0 (rest) before the first frame and after a source ends.
+   */
+  get weights(): Readonly<WebLipSyncFrame> {
+    if (this.sharedInts) this.readSharedLatest();
+    return this.latest;
+  }
+
+  /** The engine options in force, resolved against the preset. */
+  get options(): ResolvedOptions {
+    return this.shadow.options;
+  }
+
+  /** The state for the UI. */
+  get state(): LipSyncState {
+    return this.currentState;
+  }
+
+  /** The most recent error (also emitted as `error`), or null; cleared when the node runs again. */
+  get lastError(): LipSyncWebError | null {
+    return this.error;
+  }
+
+  /** The AudioWorkletNode of the worklet backend (for inspection), else null. */
+  get workletNode(): AudioWorkletNode | null {
+    return this.worklet;
+  }
+
+  /** The AnalyserNode of the analyser backend, else null. */
+  get analyserNode(): AnalyserNode | null {
+    return this.analyser;
+  }
+
+  /**
+   * Subscribes to an event.
+   *
+   * @param type - `frame`, `state` or `error`.
+   * @param listener - Receives the event's value.
+   * @returns A function that unsubscribes.
+   */
+  on<K extends keyof LipSyncEvents>(type: K, listener: (value: LipSyncEvents[K]) => void): Unsubscribe {
+    if (this.currentState === 'disposed') return () => undefined;
+    const unsubscribe = this.emitter.on(type, listener);
+    this.scheduleAnimation();
+    return unsubscribe;
+  }
+
+  /**
+   * Changes δ, τ, γ, the preset or any other engine option while running, without
+   * restarting the audio graph. Validated here: an invalid change throws and changes nothing.
+   *
+   * @param changes - Engine options to change (see `LipSyncOptions`).
+   * @throws {@link LipSyncError} for an invalid option.
+   */
+  setOptions(changes: LipSyncOptions): void {
+    this.assertLive();
+    const next: LipSyncOptions = { ...changes };
+    if (next.hopSize !== undefined || next.frameRate !== undefined) this.hopFromUser = true;
+    else if (next.preset !== undefined && this.worklet && !this.hopFromUser) next.hopSize = DEFAULT_WORKLET_HOP;
+    this.shadow.setOptions(next);
+    if (this.worklet) this.post({ type: 'options', options: next });
+    else this.configureAnalyser();
+  }
+
+  /**
+   * Reads the analyser once (analyser backend in `manual` read mode) or drains the shared
+   * frame ring (worklet backend over a SharedArrayBuffer), emitting the frames. Harmless otherwise.
+   *
+   * @returns The latest weights.
+   */
+  update(): Readonly<WebLipSyncFrame> {
+    if (this.currentState === 'disposed') return this.latest;
+    if (this.analyser) this.readAnalyser();
+    else if (this.sharedInts) this.drainShared();
+    this.checkSources();
+    return this.latest;
+  }
+
+  /** Forgets the analysis state (smoothing, history); weights go to rest. */
+  reset(): void {
+    this.assertLive();
+    if (this.worklet) this.post({ type: 'reset' });
+    if (this.analyser) this.startAnalyser();
+    this.rest();
+  }
+
+  /**
+   * Disconnects and frees everything: the sources attached through helpers (a microphone
+   * stream it opened is stopped), the backend nodes, listeners and the animation loop.
+   * Safe to call twice. The returned promise resolves once the worklet processor has
+   * confirmed it stopped (at once for the analyser backend or a closed context).
+   */
+  dispose(): Promise<void> {
+    if (this.currentState === 'disposed') return this.disposedAck;
+    for (const source of [...this.sources]) source.dispose();
+    this.sources.clear();
+    this.context.removeEventListener('statechange', this.onContextState);
+    if (this.animationHandle) cancelAnimationFrame(this.animationHandle);
+    this.animationHandle = 0;
+    this.input.disconnect();
+    this.stopWorklet();
+    this.stopAnalyser();
+    this.setState('disposed');
+    this.emitter.clear();
+    return this.disposedAck;
+  }
+
+  /**
+   * @internal Registers a source created by a helper; it is checked for ending and disposed with the node.
+   * @returns A function that forgets the source (called by the source's own dispose).
+   */
+  attachSource(source: AttachedSource): () => void {
+    this.assertLive();
+    this.sources.add(source);
+    if (this.endedSources) {
+      this.endedSources = false;
+      if (this.worklet) this.post({ type: 'resume' });
+      if (this.analyser) this.analyserOrigin = -1;
+      this.refreshState();
+    }
+    return () => {
+      this.sources.delete(source);
+    };
+  }
+
+  private assertLive(): void {
+    if (this.currentState === 'disposed') throw new LipSyncError('this lip-sync node was disposed', 'disposed');
+  }
+
+  private post(message: ToProcessor): void {
+    this.worklet?.port.postMessage(message);
+  }
+
+  private startWorklet(options: CreateLipSyncOptions, core: LipSyncOptions): void {
+    const wantShared =
+      options.transport === 'shared' ||
+      ((options.transport ?? 'auto') === 'auto' &&
+        (globalThis as { crossOriginIsolated?: boolean }).crossOriginIsolated === true);
+    const canShare = typeof SharedArrayBuffer === 'function' && !core.includeEnergies && !core.includeSpectrum;
+    if (options.transport === 'shared' && !canShare) {
+      throw new LipSyncWebError(
+        'transport "shared" needs a cross-origin isolated page (COOP/COEP headers) and no energies or spectrum',
+        'not-supported',
+      );
+    }
+    const shared = wantShared && canShare ? new SharedArrayBuffer(SHARED_BYTES) : null;
+    const config: ProcessorConfig = { options: core, silenceSeconds: this.silenceTimeout, shared };
+    const node = new AudioWorkletNode(this.context, PROCESSOR_NAME, {
+      numberOfInputs: 1,
+      numberOfOutputs: 0,
+      channelCount: 1,
+      channelCountMode: 'explicit',
+      channelInterpretation: 'speakers',
+      processorOptions: config,
+    });
+    if (shared) {
+      this.sharedInts = new Int32Array(shared, 0, SHARED_HEADER_INTS);
+      this.sharedFrames = new Float64Array(shared, SHARED_HEADER_INTS * 4, SHARED_CAPACITY * FRAME_HEADER);
+    }
+    node.port.onmessage = (event: MessageEvent<FromProcessor>) => this.receive(event.data);
+    node.onprocessorerror = () => {
+      this.report(
+        new LipSyncWebError(
+          'the lip-sync processor crashed on the audio thread; frames stopped',
+          'worklet-unavailable',
+        ),
+      );
+    };
+    this.disposedAck = new Promise<void>((resolve) => {
+      this.resolveDisposed = resolve;
+    });
+    this.input.connect(node);
+    this.worklet = node;
+  }
+
+  private stopWorklet(): void {
+    const node = this.worklet;
+    if (!node) return;
+    if (this.context.state === 'closed') this.finishWorkletStop();
+    else node.port.postMessage({ type: 'dispose' } satisfies ToProcessor);
+    node.onprocessorerror = null;
+    node.disconnect();
+    this.sharedInts = null;
+    this.sharedFrames = null;
+  }
+
+  private finishWorkletStop(): void {
+    const node = this.worklet;
+    if (node) {
+      node.port.onmessage = null;
+      node.port.close();
+    }
+    this.worklet = null;
+    this.resolveDisposed?.();
+    this.resolveDisposed = null;
+  }
+
+  private receive(message: FromProcessor): void {
+    switch (message.type) {
+      case 'frames':
+        this.acceptFrames(message.data, message.stride, message.energies, message.spectrum);
+        this.checkSources();
+        break;
+      case 'input':
+        this.onSilence(message.silent);
+        break;
+      case 'error':
+        this.report(new LipSyncWebError(message.message.replace(/^lipsync-live: /, ''), 'not-supported'));
+        break;
+      case 'disposed':
+        this.finishWorkletStop();
+        break;
+    }
+  }
+
+  private acceptFrames(data: Float64Array, stride: number, energies: number, spectrum: number): void {
+    if (this.currentState === 'disposed' || this.endedSources) return;
+    const listening = this.emitter.listenerCount('frame') > 0;
+    for (let at = 0; at + stride <= data.length; at += stride) {
+      this.writeLatest(data, at);
+      if (energies > 0) this.latest.energies = data.subarray(at + FRAME_HEADER, at + FRAME_HEADER + energies);
+      else delete this.latest.energies;
+      if (spectrum > 0) this.latest.spectrum = data.subarray(at + FRAME_HEADER + energies, at + stride);
+      else delete this.latest.spectrum;
+      if (listening) this.emitter.emit('frame', this.copyLatest());
+    }
+  }
+
+  private writeLatest(data: Float64Array, at: number): void {
+    const latest = this.latest;
+    latest.time = data[at] as number;
+    latest.contextTime = data[at + 1] as number;
+    latest.kiss = data[at + 2] as number;
+    latest.lipsClosed = data[at + 3] as number;
+    latest.mouthOpen = data[at + 4] as number;
+  }
+
+  private copyLatest(): WebLipSyncFrame {
+    const latest = this.latest;
+    const frame: WebLipSyncFrame = {
+      time: latest.time,
+      contextTime: latest.contextTime,
+      kiss: latest.kiss,
+      lipsClosed: latest.lipsClosed,
+      mouthOpen: latest.mouthOpen,
+    };
+    if (latest.energies) frame.energies = latest.energies.slice();
+    if (latest.spectrum) frame.spectrum = latest.spectrum.slice();
+    return frame;
+  }
+
+  private readSharedLatest(): void {
+    const ints = this.sharedInts;
+    const frames = this.sharedFrames;
+    if (!ints || !frames || this.endedSources) return;
+    const written = Atomics.load(ints, 0);
+    if (written === 0) return;
+    this.writeLatest(frames, ((written - 1) % SHARED_CAPACITY) * FRAME_HEADER);
+  }
+
+  private drainShared(): void {
+    const ints = this.sharedInts;
+    const frames = this.sharedFrames;
+    if (!ints || !frames) return;
+    const written = Atomics.load(ints, 0);
+    if (this.endedSources) {
+      this.sharedRead = written;
+      return;
+    }
+    const listening = this.emitter.listenerCount('frame') > 0;
+    // Frames older than the ring's capacity were overwritten; skip them rather than read torn data.
+    let next = Math.max(this.sharedRead, written - SHARED_CAPACITY + 1);
+    for (; next < written; next++) {
+      this.writeLatest(frames, (next % SHARED_CAPACITY) * FRAME_HEADER);
+      if (listening) this.emitter.emit('frame', this.copyLatest());
+    }
+    this.sharedRead = written;
+  }
+
+  private startAnalyser(): void {
+    this.stopAnalyser();
+    const analyser = this.context.createAnalyser();
+    analyser.channelCount = 1;
+    analyser.channelCountMode = 'explicit';
+    this.analyser = analyser;
+    this.analyserOrigin = -1;
+    this.lastRead = -1;
+    this.configureAnalyser();
+    this.input.connect(analyser);
+  }
+
+  private configureAnalyser(): void {
+    const analyser = this.analyser;
+    if (!analyser) return;
+    const options = this.shadow.options;
+    if (options.model !== 'paper') {
+      throw new LipSyncWebError(
+        `the analyser backend runs only the paper model (preset "${options.preset}")`,
+        'not-supported',
+      );
+    }
+    analyser.fftSize = options.fftSize;
+    analyser.smoothingTimeConstant = options.smoothing;
+    const bins = options.fftSize >> 1;
+    if (this.spectrumData?.length !== bins) {
+      this.spectrumData = new Float32Array(bins);
+      this.processed = new Float64Array(bins);
+      this.timeData = new Float32Array(options.fftSize);
+    }
+    if (this.energies?.length !== options.bandEdges.length - 1) {
+      this.energies = new Float64Array(options.bandEdges.length - 1);
+      this.bins = new Int32Array(options.bandEdges.length);
+    }
+    bandBins(options.bandEdges, options.vocalTract, options.fftSize, this.context.sampleRate, this.bins as Int32Array);
+  }
+
+  private stopAnalyser(): void {
+    this.analyser?.disconnect();
+    this.analyser = null;
+  }
+
+  private readAnalyser(): void {
+    const analyser = this.analyser;
+    if (!analyser || this.endedSources) return;
+    const now = this.context.currentTime;
+    // The spec computes at most once per render quantum; a second read at the same time would smooth twice in our model.
+    if (now === this.lastRead) return;
+    this.lastRead = now;
+    if (this.analyserOrigin < 0) this.analyserOrigin = now;
+    const spectrum = this.spectrumData as Float32Array<ArrayBuffer>;
+    const processed = this.processed as Float64Array;
+    const energies = this.energies as Float64Array;
+    const options = this.shadow.options;
+    analyser.getFloatFrequencyData(spectrum);
+    applySensitivity(spectrum, options.sensitivity, processed);
+    bandEnergies(processed, this.bins as Int32Array, energies);
+    const latest = this.latest;
+    paperRules(energies, latest);
+    latest.time = now - this.analyserOrigin;
+    latest.contextTime = now;
+    if (options.includeEnergies) latest.energies = energies;
+    else delete latest.energies;
+    if (options.includeSpectrum) latest.spectrum = processed;
+    else delete latest.spectrum;
+    if (this.silenceTimeout > 0) this.trackAnalyserSilence(now);
+    if (this.emitter.listenerCount('frame') > 0) this.emitter.emit('frame', this.copyLatest());
+  }
+
+  private trackAnalyserSilence(now: number): void {
+    const time = this.timeData as Float32Array<ArrayBuffer>;
+    (this.analyser as AnalyserNode).getFloatTimeDomainData(time);
+    let zero = true;
+    for (let i = 0; i < time.length; i++) {
+      if (time[i] !== 0) {
+        zero = false;
+        break;
+      }
+    }
+    if (!zero) {
+      this.zeroSince = -1;
+      if (this.silentReported) this.onSilence(false);
+      return;
+    }
+    if (this.zeroSince < 0) this.zeroSince = now;
+    if (!this.silentReported && now - this.zeroSince >= this.silenceTimeout) this.onSilence(true);
+  }
+
+  private onSilence(silent: boolean): void {
+    this.silentReported = silent;
+    if (!silent) {
+      if (this.error?.code === 'silent-input') this.error = null;
+      return;
+    }
+    let explanation: string | null = null;
+    let expected = this.sources.size > 0;
+    for (const source of this.sources) {
+      const described = source.describeSilence();
+      if (described !== null) {
+        explanation = described;
+        expected = false;
+        break;
+      }
+    }
+    if (expected) return;
+    const seconds = this.silenceTimeout;
+    this.report(
+      new LipSyncWebError(
+        explanation ??
+          `the input has been exactly zero for ${seconds} s: nothing is connected, the source is muted, or it is a cross-origin media element without CORS`,
+        'silent-input',
+      ),
+    );
+  }
+
+  private checkSources(): void {
+    if (this.endedSources) return;
+    for (const source of this.sources) {
+      const ended = source.checkEnded();
+      if (ended) this.sourceEnded(source, ended);
+    }
+  }
+
+  /** @internal Called by a source helper when its input ends. */
+  sourceEnded(source: AttachedSource, error: LipSyncWebError): void {
+    if (!this.sources.has(source) || this.currentState === 'disposed') return;
+    source.dispose();
+    this.sources.delete(source);
+    this.report(error);
+    if (this.sources.size > 0) return;
+    this.endedSources = true;
+    if (this.worklet) this.post({ type: 'pause' });
+    this.rest();
+    this.refreshState();
+  }
+
+  private rest(): void {
+    const latest = this.latest;
+    latest.kiss = 0;
+    latest.lipsClosed = 0;
+    latest.mouthOpen = 0;
+    if (this.sharedInts) this.sharedRead = Atomics.load(this.sharedInts, 0);
+  }
+
+  private scheduleAnimation(): void {
+    if (this.animationHandle || this.currentState === 'disposed') return;
+    if (typeof requestAnimationFrame !== 'function') return;
+    const needsLoop =
+      (this.analyser !== null && this.readMode === 'animation-frame') ||
+      (this.sharedInts !== null && this.emitter.listenerCount('frame') > 0);
+    if (needsLoop) this.animationHandle = requestAnimationFrame(this.animate);
+  }
+
+  private onAnimationFrame(): void {
+    this.animationHandle = 0;
+    if (this.currentState === 'disposed') return;
+    if (this.context.state === 'running') this.update();
+    this.scheduleAnimation();
+  }
+
+  private deriveState(): LipSyncState {
+    if (this.currentState === 'disposed') return 'disposed';
+    const state = this.context.state as string;
+    if (state === 'closed') return 'closed';
+    if (this.endedSources) return 'ended';
+    if (state === 'suspended' || state === 'interrupted') return 'suspended';
+    return 'running';
+  }
+
+  private refreshState(): void {
+    if (this.currentState === 'disposed') return;
+    const next = this.deriveState();
+    if (next === this.currentState) return;
+    this.setState(next);
+    if (next === 'running' && (this.error?.code === 'context-suspended' || this.error?.code === 'track-ended')) {
+      this.error = null;
+    }
+    if (next === 'suspended' && !isOfflineContext(this.context)) this.report(this.suspendedError());
+    if (next === 'closed') {
+      this.report(
+        new LipSyncWebError('the AudioContext was closed; create a new node in a new context', 'context-closed'),
+      );
+    }
+  }
+
+  private suspendedError(): LipSyncWebError {
+    return new LipSyncWebError(describeAutoplay(this.context).message, 'context-suspended');
+  }
+
+  private setState(state: LipSyncState): void {
+    if (state === this.currentState) return;
+    this.currentState = state;
+    this.emitter.emit('state', state);
+  }
+
+  private report(error: LipSyncWebError): void {
+    this.error = error;
+    this.emitter.emit('error', error);
+  }
+}
+
+/**
+ * Creates a live lip-sync node in the caller's context. The worklet backend loads its module
+ * once per context; where AudioWorklet is unavailable (old browsers, insecure pages) it falls
+ * back to the analyser backend and reports `worklet-unavailable` (see {@link LipSyncNode.lastError}).
+ *
+ * @example
+ * ```ts
+ * const context = new AudioContext();
+ * const lipsync = await createLipSync(context);
+ * await connectMicrophone(lipsync);
+ * const draw = () => { mouth.morph = lipsync.weights.mouthOpen; requestAnimationFrame(draw); };
+ * draw();
+ * ```
+ *
+ * @param context - Any BaseAudioContext: AudioContext or OfflineAudioContext.
+ * @param options - Engine and browser options; default `{}` (worklet, hop 256 samples, the default preset).
+ * @throws {@link LipSyncError} for an invalid option; {@link LipSyncWebError} `worklet-unavailable` when the worklet cannot run and `fallback` is false.
+ */
+export async function createLipSync(
+  context: BaseAudioContext,
+  options: CreateLipSyncOptions = {},
+): Promise<LipSyncNode> {
+  if (
+    context === null ||
+    typeof context !== 'object' ||
+    typeof (context as BaseAudioContext).createGain !== 'function'
+  ) {
+    throw new LipSyncError('createLipSync needs a BaseAudioContext (an AudioContext or OfflineAudioContext)');
+  }
+  if (context.state === 'closed') throw new LipSyncWebError('the AudioContext is closed', 'context-closed');
+  const backend = options.backend ?? 'worklet';
+  if (backend !== 'worklet' && backend !== 'analyser') {
+    throw new LipSyncError(`backend must be "worklet" or "analyser" (got ${String(backend)})`);
+  }
+  if (options.silenceTimeout !== undefined && !(options.silenceTimeout >= 0 && options.silenceTimeout <= 3600)) {
+    throw new LipSyncError(
+      `silenceTimeout must be a number of seconds in [0, 3600] (got ${String(options.silenceTimeout)})`,
+    );
+  }
+  assertSampleRate(context.sampleRate);
+  resolveOptions(engineOptions(options));
+  let fallbackReason: LipSyncWebError | null = null;
+  if (backend === 'worklet') {
+    try {
+      await loadLipSyncWorklet(context, options.workletUrl);
+    } catch (error) {
+      if (options.fallback === false || !(error instanceof LipSyncWebError)) throw error;
+      fallbackReason = new LipSyncWebError(
+        `${error.message.replace(/^lipsync-live: /, '')}; using the analyser backend`,
+        'worklet-unavailable',
+        error,
+      );
+    }
+  }
+  return new LipSyncNode(context, options, fallbackReason);
+}

@@ -1,0 +1,52 @@
+import type { LipSyncOptions } from '../core/options.js';
+
+/** Name under which the processor registers itself in the AudioWorkletGlobalScope. */
+export const PROCESSOR_NAME = 'lipsync-live';
+
+/**
+ * Values per frame record in messages and in the shared ring, before the optional energies
+ * and spectrum: time (s since the node began), contextTime (s on the context clock),
+ * kiss, lipsClosed, mouthOpen.
+ */
+export const FRAME_HEADER = 5;
+
+/** Frames the shared ring holds; the main thread must read at least this often (0.68 s at hop 128, 48 kHz). */
+export const SHARED_CAPACITY = 256;
+
+/** Int32 slots before the frame data in the shared buffer: [0] frames written so far. */
+export const SHARED_HEADER_INTS = 2;
+
+/** Bytes of the shared buffer for {@link SHARED_CAPACITY} frames of {@link FRAME_HEADER} values. */
+export const SHARED_BYTES = SHARED_HEADER_INTS * 4 + SHARED_CAPACITY * FRAME_HEADER * 8;
+
+/** `processorOptions` of the lip-sync AudioWorkletNode. */
+export interface ProcessorConfig {
+  /** Engine options, already validated on the main thread. */
+  options: LipSyncOptions;
+  /** Exact-zero input longer than this, in seconds, is reported; 0 disables the check. */
+  silenceSeconds: number;
+  /** Where frames go when the page is cross-origin isolated; `null` for messages. */
+  shared: SharedArrayBuffer | null;
+}
+
+/** Messages from the main thread to the processor. */
+export type ToProcessor =
+  | { type: 'options'; options: LipSyncOptions }
+  | { type: 'reset' }
+  | { type: 'pause' }
+  | { type: 'resume' }
+  | { type: 'dispose' };
+
+/** Messages from the processor to the main thread. */
+export type FromProcessor =
+  | {
+      type: 'frames';
+      /** Frame records back to back, `stride` values each. */
+      data: Float64Array;
+      stride: number;
+      energies: number;
+      spectrum: number;
+    }
+  | { type: 'input'; silent: boolean; contextTime: number }
+  | { type: 'error'; message: string }
+  | { type: 'disposed'; quanta: number; discontinuities: number };
