@@ -68,7 +68,11 @@ export interface CreateLipSyncOptions extends LipSyncOptions {
   fallback?: boolean;
   /** URL of `lipsync.worklet.js`; default: the file next to this module (`new URL('./lipsync.worklet.js', import.meta.url)`). */
   workletUrl?: string | URL;
-  /** `'auto'` (default) uses a SharedArrayBuffer when the page is cross-origin isolated, else messages. */
+  /**
+   * `'auto'` (default) uses a SharedArrayBuffer when the page is cross-origin isolated and the context is
+   * realtime, else messages. `'shared'` forces the buffer: frames are then read on {@link LipSyncNode.update},
+   * on each `weights` read and once per animation frame while `frame` listeners exist.
+   */
   transport?: 'auto' | FrameTransport;
   /** Seconds of exactly-zero input before a `silent-input` error; default 2; 0 disables. */
   silenceTimeout?: number;
@@ -318,9 +322,11 @@ export class LipSyncNode {
   }
 
   private startWorklet(options: CreateLipSyncOptions, core: LipSyncOptions): void {
+    // An offline context renders faster than real time and would overrun the shared ring between main-thread reads.
     const wantShared =
       options.transport === 'shared' ||
       ((options.transport ?? 'auto') === 'auto' &&
+        !isOfflineContext(this.context) &&
         (globalThis as { crossOriginIsolated?: boolean }).crossOriginIsolated === true);
     const canShare = typeof SharedArrayBuffer === 'function' && !core.includeEnergies && !core.includeSpectrum;
     if (options.transport === 'shared' && !canShare) {

@@ -1,0 +1,293 @@
+/**
+ * Code that runs inside the test pages: the library plus small drivers the tests call
+ * through `page.evaluate(() => window.T.…)`. Bundled by the harness with esbuild.
+ */
+import * as LipSync from '../../src/web/index.js';
+import type { CreateLipSyncOptions, LipSyncNode, WebLipSyncFrame } from '../../src/web/index.js';
+
+/** A frame as plain data (typed arrays become arrays) so that it crosses `page.evaluate`. */
+export interface PlainFrame {
+  time: number;
+  contextTime: number;
+  kiss: number;
+  lipsClosed: number;
+  mouthOpen: number;
+  energies?: number[];
+}
+
+export function plain(frame: WebLipSyncFrame): PlainFrame {
+  const out: PlainFrame = {
+    time: frame.time,
+    contextTime: frame.contextTime,
+    kiss: frame.kiss,
+    lipsClosed: frame.lipsClosed,
+    mouthOpen: frame.mouthOpen,
+  };
+  if (frame.energies) out.energies = [...frame.energies];
+  return out;
+}
+
+export const sleep = (ms: number) => new Promise<void>((resolve) => setTimeout(resolve, ms));
+
+/** Fetches raw little-endian float32 samples served by the test. */
+export async function fetchSamples(url: string): Promise<Float32Array> {
+  const response = await fetch(url);
+  return new Float32Array(await response.arrayBuffer());
+}
+
+function bufferOf(context: BaseAudioContext, samples: Float32Array): AudioBuffer {
+  const buffer = context.createBuffer(1, samples.length, context.sampleRate);
+  buffer.copyToChannel(samples as Float32Array<ArrayBuffer>, 0);
+  return buffer;
+}
+
+/** Waits until `count()` stops changing for `quietMs` (messages from the worklet drained). */
+export async function settle(count: () => number, quietMs = 150, limitMs = 10000): Promise<void> {
+  const start = performance.now();
+  let last = -1;
+  let since = performance.now();
+  while (performance.now() - start < limitMs) {
+    const now = count();
+    if (now !== last) {
+      last = now;
+      since = performance.now();
+    } else if (performance.now() - since >= quietMs) {
+      return;
+    }
+    await sleep(10);
+  }
+}
+
+/** A scheduled live option change for {@link renderWorkletOffline}. */
+export interface OptionChange {
+  /** Context time in seconds (a multiple of 128 samples) at which to change. */
+  at: number;
+  options: LipSync.CreateLipSyncOptions;
+}
+
+/**
+ * Renders samples through the worklet backend in an OfflineAudioContext and returns every frame.
+ */
+export async function renderWorkletOffline(
+  samplesUrl: string,
+  sampleRate: number,
+  options: CreateLipSyncOptions,
+  change?: OptionChange,
+): Promise<{ frames: PlainFrame[]; backend: string; transport: string | null }> {
+  const samples = await fetchSamples(samplesUrl);
+  const context = new OfflineAudioContext(1, samples.length, sampleRate);
+  const node = await LipSync.createLipSync(context, { fallback: false, ...options });
+  const frames: PlainFrame[] = [];
+  node.on('frame', (frame) => frames.push(plain(frame)));
+  LipSync.playAudioBuffer(node, bufferOf(context, samples), { output: false });
+  if (change) {
+    void context.suspend(change.at).then(async () => {
+      node.setOptions(change.options);
+      // Let the message reach the render thread before rendering continues.
+      await sleep(200);
+      await context.resume();
+    });
+  }
+  await context.startRendering();
+  await settle(() => frames.length);
+  const result = { frames, backend: node.backend, transport: node.transport };
+  await node.dispose();
+  return result;
+}
+
+/**
+ * Renders samples through the analyser backend in an OfflineAudioContext, reading the
+ * AnalyserNode once every `hopSamples` (a multiple of 128), as a page reads it once per animation frame.
+ */
+export async function renderAnalyserOffline(
+  samplesUrl: string,
+  sampleRate: number,
+  options: CreateLipSyncOptions,
+  hopSamples: number,
+): Promise<PlainFrame[]> {
+  const samples = await fetchSamples(samplesUrl);
+  const context = new OfflineAudioContext(1, samples.length, sampleRate);
+  const node = await LipSync.createLipSync(context, { ...options, backend: 'analyser', readMode: 'manual' });
+  const frames: PlainFrame[] = [];
+  node.on('frame', (frame) => frames.push(plain(frame)));
+  LipSync.playAudioBuffer(node, bufferOf(context, samples), { output: false });
+  for (let end = hopSamples; end <= samples.length - 128; end += hopSamples) {
+    void context.suspend(end / sampleRate).then(() => {
+      node.update();
+      return context.resume();
+    });
+  }
+  await context.startRendering();
+  await node.dispose();
+  return frames;
+}
+
+/** Collects frames from a live node for `ms` milliseconds. */
+export async function collect(node: LipSyncNode, ms: number): Promise<PlainFrame[]> {
+  const frames: PlainFrame[] = [];
+  const off = node.on('frame', (frame) => frames.push(plain(frame)));
+  await sleep(ms);
+  off();
+  return frames;
+}
+
+/** A realtime context at `sampleRate` (the tests' own, never the library's). */
+export function realtimeContext(sampleRate = 48000): AudioContext {
+  return new AudioContext({ sampleRate, latencyHint: 'interactive' });
+}
+
+/** Loads an AudioBuffer from a URL in `context`. */
+export async function loadBuffer(context: BaseAudioContext, url: string): Promise<AudioBuffer> {
+  const response = await fetch(url);
+  return context.decodeAudioData(await response.arrayBuffer());
+}
+
+/** A sawtooth "vowel" source at 150 Hz through a 700 Hz band-pass: voiced, energy in the 500–3000 Hz bands. */
+export function vowel(context: BaseAudioContext): { output: AudioNode; stop(): void } {
+  const oscillator = context.createOscillator();
+  oscillator.type = 'sawtooth';
+  oscillator.frequency.value = 150;
+  const formant = context.createBiquadFilter();
+  formant.type = 'bandpass';
+  formant.frequency.value = 700;
+  formant.Q.value = 1;
+  const level = context.createGain();
+  level.gain.value = 0.5;
+  oscillator.connect(formant).connect(level);
+  oscillator.start();
+  return {
+    output: level,
+    stop: () => {
+      oscillator.stop();
+      level.disconnect();
+    },
+  };
+}
+
+/** Live listeners, animation frames and timers of the page, counted by wrapping the DOM methods. */
+export interface Leaks {
+  listeners: number;
+  animationFrames: number;
+  timers: number;
+  detail: string[];
+}
+
+const liveListeners = new Map<EventTarget, Map<string, Set<unknown>>>();
+const liveFrames = new Set<number>();
+const liveTimers = new Set<number>();
+
+/** Starts counting; call once before the library is used. */
+export function instrument(): void {
+  const add = EventTarget.prototype.addEventListener;
+  const remove = EventTarget.prototype.removeEventListener;
+  EventTarget.prototype.addEventListener = function (type, listener, options) {
+    if (listener) {
+      const byType = liveListeners.get(this) ?? new Map<string, Set<unknown>>();
+      liveListeners.set(this, byType);
+      const set = byType.get(type) ?? new Set();
+      byType.set(type, set);
+      set.add(listener);
+    }
+    return add.call(this, type, listener, options);
+  };
+  EventTarget.prototype.removeEventListener = function (type, listener, options) {
+    liveListeners.get(this)?.get(type)?.delete(listener);
+    return remove.call(this, type, listener, options);
+  };
+  const request = window.requestAnimationFrame.bind(window);
+  const cancel = window.cancelAnimationFrame.bind(window);
+  window.requestAnimationFrame = (callback) => {
+    const handle = request((time) => {
+      liveFrames.delete(handle);
+      callback(time);
+    });
+    liveFrames.add(handle);
+    return handle;
+  };
+  window.cancelAnimationFrame = (handle) => {
+    liveFrames.delete(handle);
+    cancel(handle);
+  };
+  const setTimer = window.setTimeout.bind(window);
+  const clearTimer = window.clearTimeout.bind(window);
+  window.setTimeout = ((callback: () => void, delay?: number) => {
+    const handle = setTimer(() => {
+      liveTimers.delete(handle);
+      callback();
+    }, delay);
+    liveTimers.add(handle);
+    return handle;
+  }) as typeof window.setTimeout;
+  window.clearTimeout = ((handle?: number) => {
+    if (handle !== undefined) liveTimers.delete(handle);
+    clearTimer(handle);
+  }) as typeof window.clearTimeout;
+  const setRepeat = window.setInterval.bind(window);
+  window.setInterval = ((callback: () => void, delay?: number) => {
+    const handle = setRepeat(callback, delay);
+    liveTimers.add(handle);
+    return handle;
+  }) as typeof window.setInterval;
+  const clearRepeat = window.clearInterval.bind(window);
+  window.clearInterval = ((handle?: number) => {
+    if (handle !== undefined) liveTimers.delete(handle);
+    clearRepeat(handle);
+  }) as typeof window.clearInterval;
+}
+
+/** What is live now (listeners per target type and event, rAF handles, timers). */
+export function leaks(): Leaks {
+  let listeners = 0;
+  const detail: string[] = [];
+  for (const [target, byType] of liveListeners) {
+    for (const [type, set] of byType) {
+      if (set.size > 0) {
+        listeners += set.size;
+        detail.push(`${target.constructor.name}:${type}×${set.size}`);
+      }
+    }
+  }
+  return { listeners, animationFrames: liveFrames.size, timers: liveTimers.size, detail };
+}
+
+declare global {
+  interface Window {
+    LipSync: typeof LipSync;
+    T: typeof import('./page.js');
+  }
+}
+
+/** Runs the fake microphone and the same file as a buffer source side by side for `ms`. */
+export async function microphoneAndFile(fileUrl: string, ms: number) {
+  const context = realtimeContext(48000);
+  await context.resume();
+  const micNode = await LipSync.createLipSync(context);
+  const fileNode = await LipSync.createLipSync(context);
+  const heardNode = await LipSync.createLipSync(context);
+  const microphone = await LipSync.connectMicrophone(micNode);
+  const buffer = await loadBuffer(context, fileUrl);
+  LipSync.playAudioBuffer(fileNode, buffer, { output: false, loop: true });
+  const heard = LipSync.playAudioBuffer(heardNode, buffer, { loop: true, leadMs: 30 });
+  heard.output.disconnect(heardNode.input);
+  // Chromium's fake capture device drops audio while it starts; let it settle before comparing.
+  await sleep(1000);
+  const [mic, file] = await Promise.all([collect(micNode, ms), collect(fileNode, ms)]);
+  const settings = microphone.track.getSettings();
+  const devices = await LipSync.listMicrophones();
+  const result = {
+    mic,
+    file,
+    settings: {
+      echoCancellation: settings.echoCancellation,
+      noiseSuppression: settings.noiseSuppression,
+      autoGainControl: settings.autoGainControl,
+    },
+    devices: devices.length,
+    deviceLabelled: devices.some((device) => device.label !== ''),
+    leadSeconds: heard.leadNode?.delayTime.value ?? null,
+    sampleRate: context.sampleRate,
+  };
+  await Promise.all([micNode.dispose(), fileNode.dispose(), heardNode.dispose()]);
+  await context.close();
+  return result;
+}
