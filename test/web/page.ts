@@ -291,3 +291,236 @@ export async function microphoneAndFile(fileUrl: string, ms: number) {
   await context.close();
   return result;
 }
+
+/** Summary of a live run, as plain data. */
+export interface RunSummary {
+  frames: number;
+  maxMouthOpen: number;
+  maxKiss: number;
+  errors: { code: string; message: string }[];
+  states: string[];
+  backend: string;
+  transport: string | null;
+  hops: number[];
+}
+
+function summarise(
+  node: LipSyncNode,
+  frames: PlainFrame[],
+  errors: RunSummary['errors'],
+  states: string[],
+): RunSummary {
+  const hops: number[] = [];
+  for (let i = 1; i < frames.length; i++)
+    hops.push((frames[i] as PlainFrame).time - (frames[i - 1] as PlainFrame).time);
+  return {
+    frames: frames.length,
+    maxMouthOpen: Math.max(0, ...frames.map((frame) => frame.mouthOpen)),
+    maxKiss: Math.max(0, ...frames.map((frame) => frame.kiss)),
+    errors,
+    states,
+    backend: node.backend,
+    transport: node.transport,
+    hops,
+  };
+}
+
+/** Records a node's errors and states from creation on. */
+function recorder() {
+  const errors: RunSummary['errors'] = [];
+  const states: string[] = [];
+  return {
+    errors,
+    states,
+    listeners: {
+      error: (error: LipSync.LipSyncWebError) => errors.push({ code: error.code, message: error.message }),
+      state: (state: LipSync.LipSyncState) => states.push(state),
+    },
+  };
+}
+
+/** Plays an `<audio>` element (muted, at volume 0, or cross-origin) into a node for `ms`. */
+export async function mediaElementRun(
+  url: string,
+  setup: { muted?: boolean; volume?: number; crossOrigin?: 'anonymous' },
+  ms: number,
+): Promise<RunSummary & { tap: string; elementPlaying: boolean }> {
+  const context = realtimeContext();
+  await context.resume();
+  const record = recorder();
+  const node = await LipSync.createLipSync(context, { silenceTimeout: 0.5, listeners: record.listeners });
+  const element = document.createElement('audio');
+  if (setup.crossOrigin) element.crossOrigin = setup.crossOrigin;
+  element.loop = true;
+  element.src = url;
+  element.muted = setup.muted ?? false;
+  element.volume = setup.volume ?? 1;
+  document.body.append(element);
+  const source = LipSync.connectMediaElement(node, element, { leadMs: 40 });
+  await element.play();
+  const frames = await collect(node, ms);
+  const result = {
+    ...summarise(node, frames, record.errors, record.states),
+    tap: source.tap,
+    elementPlaying: !element.paused,
+  };
+  element.pause();
+  await node.dispose();
+  element.remove();
+  await context.close();
+  return result;
+}
+
+/** How a {@link streamEndRun} ends its track. */
+export type EndBy = 'stop' | 'event';
+
+/**
+ * Feeds a vowel through a MediaStream (or the fake microphone) into a node, then ends the
+ * track and reports what the node did.
+ */
+export async function streamEndRun(input: 'stream' | 'microphone', endBy: EndBy) {
+  const context = realtimeContext();
+  await context.resume();
+  const record = recorder();
+  const node = await LipSync.createLipSync(context, { listeners: record.listeners });
+  let track: MediaStreamTrack;
+  let stopVowel = () => undefined as void;
+  if (input === 'stream') {
+    const destination = context.createMediaStreamDestination();
+    const source = vowel(context);
+    source.output.connect(destination);
+    stopVowel = source.stop;
+    track = LipSync.connectMediaStream(node, destination.stream).track;
+  } else {
+    track = (await LipSync.connectMicrophone(node)).track;
+  }
+  const before = await collect(node, 600);
+  const frames: PlainFrame[] = [];
+  node.on('frame', (frame) => frames.push(plain(frame)));
+  if (endBy === 'stop') track.stop();
+  else track.dispatchEvent(new Event('ended'));
+  await sleep(300);
+  const afterEnd = frames.length;
+  await sleep(400);
+  const result = {
+    before: summarise(node, before, [], []),
+    errors: record.errors,
+    states: record.states,
+    state: node.state,
+    framesAfterEndSettled: frames.length - afterEnd,
+    weights: { ...node.weights },
+  };
+  stopVowel();
+  await node.dispose();
+  await context.close();
+  return result;
+}
+
+/** A vowel through the application's own AnalyserNode, connected as a source. */
+export async function analyserSourceRun(ms: number) {
+  const context = realtimeContext();
+  await context.resume();
+  const node = await LipSync.createLipSync(context);
+  const analyser = context.createAnalyser();
+  analyser.fftSize = 4096;
+  analyser.smoothingTimeConstant = 0.1;
+  const source = vowel(context);
+  source.output.connect(analyser);
+  LipSync.connectAnalyserNode(node, analyser);
+  const frames = await collect(node, ms);
+  const result = {
+    ...summarise(node, frames, [], []),
+    fftSize: analyser.fftSize,
+    smoothing: analyser.smoothingTimeConstant,
+  };
+  source.stop();
+  await node.dispose();
+  await context.close();
+  return result;
+}
+
+/** A vowel into a node with the given options for `ms`. */
+export async function vowelRun(options: CreateLipSyncOptions, ms: number) {
+  const context = realtimeContext();
+  await context.resume();
+  const record = recorder();
+  const node = await LipSync.createLipSync(context, { ...options, listeners: record.listeners });
+  const source = vowel(context);
+  LipSync.connectNode(node, source.output);
+  const frames = await collect(node, ms);
+  const weightsAtEnd = { ...node.weights };
+  const result = {
+    ...summarise(node, frames, record.errors, record.states),
+    weightsAtEnd,
+    hopSize: node.options.hopSize,
+  };
+  source.stop();
+  await node.dispose();
+  await context.close();
+  return result;
+}
+
+/** Live option changes on a running node: δ down, a preset switch, an invalid value. */
+export async function liveOptionsRun() {
+  const context = realtimeContext();
+  await context.resume();
+  const node = await LipSync.createLipSync(context);
+  const source = vowel(context);
+  LipSync.connectNode(node, source.output);
+  const normal = await collect(node, 400);
+  node.setOptions({ sensitivity: -1 });
+  await sleep(150);
+  const muted = await collect(node, 300);
+  node.setOptions({ preset: 'paper-male' });
+  const afterPreset = {
+    preset: node.options.preset,
+    hopSize: node.options.hopSize,
+    vocalTract: node.options.vocalTract,
+  };
+  await sleep(150);
+  const restored = await collect(node, 300);
+  let invalid = '';
+  try {
+    node.setOptions({ smoothing: 2 });
+  } catch (error) {
+    invalid = (error as Error).message;
+  }
+  const result = {
+    normal: summarise(node, normal, [], []),
+    muted: summarise(node, muted, [], []),
+    restored: summarise(node, restored, [], []),
+    afterPreset,
+    invalid,
+    smoothingAfterInvalid: node.options.smoothing,
+  };
+  source.stop();
+  await node.dispose();
+  await context.close();
+  return result;
+}
+
+/** Creation with a worklet URL that does not load, with and without fallback. */
+export async function fallbackRun() {
+  const context = realtimeContext();
+  await context.resume();
+  const node = await LipSync.createLipSync(context, { workletUrl: '/missing-worklet.js' });
+  const source = vowel(context);
+  LipSync.connectNode(node, source.output);
+  const frames = await collect(node, 400);
+  const fellBack = {
+    backend: node.backend,
+    code: node.lastError?.code,
+    message: node.lastError?.message,
+    frames: frames.length,
+  };
+  let strict = '';
+  try {
+    await LipSync.createLipSync(context, { workletUrl: '/missing-worklet.js', fallback: false });
+  } catch (error) {
+    strict = (error as LipSync.LipSyncWebError).code;
+  }
+  source.stop();
+  await node.dispose();
+  await context.close();
+  return { fellBack, strict };
+}

@@ -1,0 +1,149 @@
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import type { Browser, Page } from 'playwright-core';
+import { launchChromium, startServer, type TestServer } from '../helpers/browser.js';
+import { openPage, serveWebPage } from './harness.js';
+
+const FIXTURE = '/test/fixtures/speech-48000.wav';
+
+let browser: Browser;
+let server: TestServer;
+let plainOrigin: TestServer;
+let corsOrigin: TestServer;
+let isolated: TestServer;
+let page: Page;
+
+beforeAll(async () => {
+  [server, plainOrigin, corsOrigin, isolated] = await Promise.all([
+    serveWebPage(),
+    startServer(),
+    startServer({ 'access-control-allow-origin': '*' }),
+    serveWebPage({ 'cross-origin-opener-policy': 'same-origin', 'cross-origin-embedder-policy': 'require-corp' }),
+  ]);
+  browser = await launchChromium();
+  page = await openPage(browser, `${server.origin}/page.html`);
+}, 60_000);
+
+afterAll(async () => {
+  await browser?.close();
+  await Promise.all([server, plainOrigin, corsOrigin, isolated].map((each) => each?.close()));
+});
+
+describe('HTMLMediaElement source', () => {
+  it('still animates when the element is muted (tapped before the output gain)', async () => {
+    const run = await page.evaluate((url) => window.T.mediaElementRun(url, { muted: true }, 1500), FIXTURE);
+    expect(run.elementPlaying).toBe(true);
+    expect(run.tap).toBe('capture');
+    expect(run.maxMouthOpen).toBeGreaterThan(0.1);
+    expect(run.errors.filter((error) => error.code === 'silent-input')).toEqual([]);
+  }, 30_000);
+
+  it('still animates at volume 0', async () => {
+    const run = await page.evaluate((url) => window.T.mediaElementRun(url, { volume: 0 }, 1500), FIXTURE);
+    expect(run.maxMouthOpen).toBeGreaterThan(0.1);
+  }, 30_000);
+
+  it('reports silent-input with a CORS explanation for a cross-origin element without CORS', async () => {
+    const url = `${plainOrigin.origin}${FIXTURE}`;
+    const run = await page.evaluate((url) => window.T.mediaElementRun(url, {}, 1500), url);
+    expect(run.elementPlaying).toBe(true);
+    expect(run.tap).toBe('element');
+    expect(run.maxMouthOpen).toBe(0);
+    const silent = run.errors.find((error) => error.code === 'silent-input');
+    expect(silent?.message).toMatch(/^lipsync-live: .*without CORS.*crossOrigin/);
+  }, 30_000);
+
+  it('animates a cross-origin element served with CORS and crossOrigin = anonymous', async () => {
+    const url = `${corsOrigin.origin}${FIXTURE}`;
+    const run = await page.evaluate((url) => window.T.mediaElementRun(url, { crossOrigin: 'anonymous' }, 1500), url);
+    expect(run.maxMouthOpen).toBeGreaterThan(0.1);
+    expect(run.errors).toEqual([]);
+  }, 30_000);
+});
+
+describe('MediaStream, microphone and AudioNode sources', () => {
+  for (const input of ['stream', 'microphone'] as const) {
+    for (const endBy of ['stop', 'event'] as const) {
+      it(`surfaces a ${input} track that ends (${endBy === 'stop' ? 'track.stop()' : 'an ended event'}) and stops cleanly`, async () => {
+        const run = await page.evaluate(([input, endBy]) => window.T.streamEndRun(input, endBy), [
+          input,
+          endBy,
+        ] as const);
+        expect(run.before.frames).toBeGreaterThan(50);
+        if (input === 'stream') expect(run.before.maxMouthOpen).toBeGreaterThan(0.1);
+        expect(run.errors.map((error) => error.code)).toContain('track-ended');
+        expect(run.errors.find((error) => error.code === 'track-ended')?.message).toMatch(
+          /^lipsync-live: the .* track ended/,
+        );
+        expect(run.states).toContain('ended');
+        expect(run.state).toBe('ended');
+        expect(run.framesAfterEndSettled).toBe(0);
+        expect(run.weights).toMatchObject({ kiss: 0, lipsClosed: 0, mouthOpen: 0 });
+      }, 30_000);
+    }
+  }
+
+  it("analyses the application's own AnalyserNode without touching its settings", async () => {
+    const run = await page.evaluate(() => window.T.analyserSourceRun(600));
+    expect(run.maxMouthOpen).toBeGreaterThan(0.1);
+    expect(run.fftSize).toBe(4096);
+    expect(run.smoothing).toBeCloseTo(0.1, 6);
+  }, 30_000);
+});
+
+describe('backends, transports and live options', () => {
+  it('worklet: frames at the default hop of 256 samples, posted with audio timestamps', async () => {
+    const run = await page.evaluate(() => window.T.vowelRun({}, 600));
+    expect(run.backend).toBe('worklet');
+    expect(run.transport).toBe('message');
+    expect(run.hopSize).toBe(256);
+    expect(run.frames).toBeGreaterThan(60);
+    for (const hop of run.hops) expect(hop).toBeCloseTo(256 / 48000, 9);
+    expect(run.maxMouthOpen).toBeGreaterThan(0.1);
+  }, 30_000);
+
+  it('analyser backend: one read per animation frame drives the paper rules', async () => {
+    const run = await page.evaluate(() => window.T.vowelRun({ backend: 'analyser', preset: 'paper' }, 800));
+    expect(run.backend).toBe('analyser');
+    expect(run.transport).toBeNull();
+    expect(run.frames).toBeGreaterThan(10);
+    expect(run.maxMouthOpen).toBeGreaterThan(0.1);
+    expect(run.weightsAtEnd.mouthOpen).toBeGreaterThan(0.05);
+  }, 30_000);
+
+  it('changes δ and the preset without restarting and rejects an invalid value', async () => {
+    const run = await page.evaluate(() => window.T.liveOptionsRun());
+    expect(run.normal.maxMouthOpen).toBeGreaterThan(0.1);
+    expect(run.muted.maxMouthOpen).toBe(0);
+    expect(run.restored.maxMouthOpen).toBeGreaterThan(0.05);
+    expect(run.afterPreset).toEqual({ preset: 'paper-male', hopSize: 256, vocalTract: 0.8 });
+    expect(run.invalid).toMatch(/^lipsync-live: smoothing must be/);
+    expect(run.smoothingAfterInvalid).toBeCloseTo(0.6, 9);
+    for (const part of [run.normal, run.muted, run.restored]) {
+      for (const hop of part.hops) expect(hop).toBeCloseTo(256 / 48000, 9);
+    }
+  }, 30_000);
+
+  it('falls back to the analyser backend when the worklet module cannot load, and says so', async () => {
+    const run = await page.evaluate(() => window.T.fallbackRun());
+    expect(run.fellBack.backend).toBe('analyser');
+    expect(run.fellBack.code).toBe('worklet-unavailable');
+    expect(run.fellBack.message).toMatch(/^lipsync-live: the AudioWorklet module .* failed to load/);
+    expect(run.fellBack.frames).toBeGreaterThan(5);
+    expect(run.strict).toBe('worklet-unavailable');
+  }, 30_000);
+
+  it('uses a SharedArrayBuffer when the page is cross-origin isolated', async () => {
+    const coi = await openPage(browser, `${isolated.origin}/page.html`);
+    try {
+      expect(await coi.evaluate(() => crossOriginIsolated)).toBe(true);
+      const run = await coi.evaluate(() => window.T.vowelRun({}, 800));
+      expect(run.transport).toBe('shared');
+      expect(run.frames).toBeGreaterThan(100);
+      for (const hop of run.hops) expect(hop).toBeCloseTo(256 / 48000, 9);
+      expect(run.maxMouthOpen).toBeGreaterThan(0.1);
+      expect(run.weightsAtEnd.mouthOpen).toBeGreaterThan(0.05);
+    } finally {
+      await coi.close();
+    }
+  }, 30_000);
+});
