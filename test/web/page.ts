@@ -524,3 +524,95 @@ export async function fallbackRun() {
   await context.close();
   return { fellBack, strict };
 }
+
+/** What {@link startAutoplayScenario} saw before any gesture. */
+export interface AutoplayBefore {
+  contextState: string;
+  nodeState: string;
+  code: string | undefined;
+  message: string | undefined;
+  blockedByAutoplay: boolean;
+  frames: number;
+}
+
+/**
+ * Runs at page load, with no user gesture: creates a context and a node fed by a vowel, and
+ * arms `resumeOnUserGesture`. Results land in `window.autoplay`.
+ */
+export async function startAutoplayScenario(): Promise<void> {
+  const context = new AudioContext({ sampleRate: 48000 });
+  const record = recorder();
+  const node = await LipSync.createLipSync(context, { listeners: record.listeners });
+  const source = vowel(context);
+  LipSync.connectNode(node, source.output);
+  const frames: PlainFrame[] = [];
+  node.on('frame', (frame) => frames.push(plain(frame)));
+  await sleep(300);
+  const status = LipSync.describeAutoplay(context);
+  const before: AutoplayBefore = {
+    contextState: context.state,
+    nodeState: node.state,
+    code: node.lastError?.code,
+    message: node.lastError?.message,
+    blockedByAutoplay: status.blockedByAutoplay,
+    frames: frames.length,
+  };
+  const state = {
+    before,
+    resumed: false,
+    after: null as null | { contextState: string; nodeState: string; frames: number; maxMouthOpen: number; states: string[] },
+  };
+  (window as unknown as { autoplay: typeof state }).autoplay = state;
+  // Tell the test without it polling the page: DevTools evaluations count as user activation in Chromium.
+  console.log('autoplay-before-ready');
+  await LipSync.resumeOnUserGesture(context).resumed;
+  state.resumed = true;
+  const start = frames.length;
+  await sleep(500);
+  const after = frames.slice(start);
+  state.after = {
+    contextState: context.state,
+    nodeState: node.state,
+    frames: after.length,
+    maxMouthOpen: Math.max(0, ...after.map((frame) => frame.mouthOpen)),
+    states: record.states,
+  };
+}
+
+/** What an insecure page (plain http, not localhost) gets. */
+export async function insecureRun() {
+  const context = realtimeContext();
+  const node = await LipSync.createLipSync(context);
+  let microphone = '';
+  try {
+    await LipSync.connectMicrophone(node);
+  } catch (error) {
+    microphone = (error as LipSync.LipSyncWebError).code + ': ' + (error as Error).message;
+  }
+  const result = {
+    secure: isSecureContext,
+    hasWorklet: 'audioWorklet' in context,
+    backend: node.backend,
+    code: node.lastError?.code,
+    message: node.lastError?.message,
+    microphone,
+  };
+  await node.dispose();
+  await context.close();
+  return result;
+}
+
+/** Tries to open the microphone and returns the error code and message. */
+export async function microphoneErrorRun() {
+  const context = realtimeContext();
+  const node = await LipSync.createLipSync(context);
+  try {
+    await LipSync.connectMicrophone(node);
+    return { code: 'none', message: '' };
+  } catch (error) {
+    return { code: (error as LipSync.LipSyncWebError).code, message: (error as Error).message };
+  } finally {
+    await node.dispose();
+    await context.close();
+  }
+}
