@@ -31,10 +31,14 @@ describe('autoplay policy', () => {
   it('reports a context created without a gesture as suspended, and starts it on a click', async () => {
     const page = await browser.newPage();
     try {
-      const ready = page.waitForEvent('console', { predicate: (message) => message.text() === 'autoplay-before-ready' });
+      const ready = page.waitForEvent('console', {
+        predicate: (message) => message.text() === 'autoplay-before-ready',
+      });
       await page.goto(`${server.origin}/autoplay.html`);
       await ready;
-      const before = (await page.evaluate(() => (window as unknown as { autoplay: { before: AutoplayBefore } }).autoplay.before)) as AutoplayBefore;
+      const before = (await page.evaluate(
+        () => (window as unknown as { autoplay: { before: AutoplayBefore } }).autoplay.before,
+      )) as AutoplayBefore;
       expect(before.contextState).toBe('suspended');
       expect(before.nodeState).toBe('suspended');
       expect(before.code).toBe('context-suspended');
@@ -42,9 +46,26 @@ describe('autoplay policy', () => {
       expect(before.blockedByAutoplay).toBe(true);
       expect(before.frames).toBe(0);
       await page.click('#gesture');
-      await page.waitForFunction(() => (window as unknown as { autoplay: { after: unknown } }).autoplay.after !== null, null, { timeout: 10_000 });
+      await page.waitForFunction(
+        () => (window as unknown as { autoplay: { after: unknown } }).autoplay.after !== null,
+        null,
+        { timeout: 10_000 },
+      );
       const after = await page.evaluate(
-        () => (window as unknown as { autoplay: { after: { contextState: string; nodeState: string; frames: number; maxMouthOpen: number; states: string[] } } }).autoplay.after,
+        () =>
+          (
+            window as unknown as {
+              autoplay: {
+                after: {
+                  contextState: string;
+                  nodeState: string;
+                  frames: number;
+                  maxMouthOpen: number;
+                  states: string[];
+                };
+              };
+            }
+          ).autoplay.after,
       );
       expect(after.contextState).toBe('running');
       expect(after.nodeState).toBe('running');

@@ -560,7 +560,13 @@ export async function startAutoplayScenario(): Promise<void> {
   const state = {
     before,
     resumed: false,
-    after: null as null | { contextState: string; nodeState: string; frames: number; maxMouthOpen: number; states: string[] },
+    after: null as null | {
+      contextState: string;
+      nodeState: string;
+      frames: number;
+      maxMouthOpen: number;
+      states: string[];
+    },
   };
   (window as unknown as { autoplay: typeof state }).autoplay = state;
   // Tell the test without it polling the page: DevTools evaluations count as user activation in Chromium.
@@ -615,4 +621,82 @@ export async function microphoneErrorRun() {
     await node.dispose();
     await context.close();
   }
+}
+
+/**
+ * Builds a node with every kind of source and listener, disposes it, and reports what was
+ * live before, during and after.
+ */
+export async function disposeRun(backend: LipSync.LipSyncBackend, fileUrl: string) {
+  const context = realtimeContext();
+  await context.resume();
+  const baseline = leaks();
+  const node = await LipSync.createLipSync(context, { backend });
+  const tone = vowel(context);
+  LipSync.connectNode(node, tone.output);
+  const buffer = await loadBuffer(context, fileUrl);
+  LipSync.playAudioBuffer(node, buffer, { loop: true, output: false });
+  const destination = context.createMediaStreamDestination();
+  tone.output.connect(destination);
+  const stream = LipSync.connectMediaStream(node, destination.stream);
+  const microphone = await LipSync.connectMicrophone(node);
+  const element = document.createElement('audio');
+  element.src = fileUrl;
+  element.loop = true;
+  element.muted = true;
+  LipSync.connectMediaElement(node, element);
+  await element.play();
+  let frames = 0;
+  node.on('frame', () => frames++);
+  node.on('state', () => undefined);
+  node.on('error', () => undefined);
+  await sleep(400);
+  const during = leaks();
+  const framesDuring = frames;
+  await node.dispose();
+  const framesAtDispose = frames;
+  await sleep(300);
+  const after = leaks();
+  const result = {
+    baseline,
+    during,
+    after,
+    framesDuring,
+    framesAfterDispose: frames - framesAtDispose,
+    state: node.state,
+    worklet: node.workletNode !== null,
+    analyser: node.analyserNode !== null,
+    microphoneTrack: microphone.track.readyState,
+    streamTrack: stream.track.readyState,
+    onAfterDispose: typeof node.on('frame', () => undefined),
+  };
+  element.pause();
+  tone.stop();
+  await context.close();
+  return result;
+}
+
+/** Creates, runs until the first frame, and disposes a node `count` times in one context. */
+export async function createDisposeCycles(count: number, backend: LipSync.LipSyncBackend) {
+  const shared = window as unknown as { cycleContext?: AudioContext; cycleTone?: { output: AudioNode } };
+  if (!shared.cycleContext) {
+    shared.cycleContext = realtimeContext();
+    shared.cycleTone = vowel(shared.cycleContext);
+  }
+  const context = shared.cycleContext;
+  await context.resume();
+  let framesSeen = 0;
+  for (let i = 0; i < count; i++) {
+    const node = await LipSync.createLipSync(context, { backend });
+    LipSync.connectNode(node, (shared.cycleTone as { output: AudioNode }).output);
+    await new Promise<void>((resolve) => {
+      const off = node.on('frame', () => {
+        off();
+        resolve();
+      });
+    });
+    framesSeen++;
+    await node.dispose();
+  }
+  return framesSeen;
 }
