@@ -143,7 +143,9 @@ export interface LiveResult {
   discontinuities: number;
   underrunEvents: number | null;
   underrunSeconds: number | null;
-  ageAtDeliveryMs: { p50: number; p99: number; max: number };
+  ageAtDeliveryMs: { p50: number; p99: number; max: number; p50ByTenth: number[] };
+  arrivalBeforeHeardMs: { p1: number; p50: number; p99: number };
+  outputLatencyMs: number;
   animationFrames: number;
   messages: number;
   perAnimationFrameUs: { messages: number; weightsRead: number };
@@ -209,6 +211,7 @@ export async function liveRun(seconds: number, hop: number, transport: 'message'
     messages++;
   };
   const ages: number[] = [];
+  const beforeHeard: number[] = [];
   let framesReceived = 0;
   let discontinuities = 0;
   let firstTime = -1;
@@ -220,6 +223,11 @@ export async function liveRun(seconds: number, hop: number, transport: 'message'
     if (lastTime >= 0 && Math.abs(frame.time - lastTime - hopSeconds) > 1e-9) discontinuities++;
     lastTime = frame.time;
     ages.push(context.currentTime - frame.contextTime);
+    const stamp = context.getOutputTimestamp();
+    if (stamp.contextTime !== undefined && stamp.performanceTime !== undefined) {
+      const playingNow = stamp.contextTime + (performance.now() - stamp.performanceTime) / 1000;
+      beforeHeard.push(frame.contextTime - playingNow);
+    }
   });
   let animationFrames = 0;
   let readTime = 0;
@@ -244,7 +252,16 @@ export async function liveRun(seconds: number, hop: number, transport: 'message'
   const stats = (context as AudioContext & { playbackStats?: { underrunEvents: number; underrunDuration: number } })
     .playbackStats;
   const framesExpected = Math.round((lastTime - firstTime) / hopSeconds) + 1;
+  const decile = Math.ceil(ages.length / 10);
+  const ageByTenth: number[] = [];
+  for (let at = 0; at < ages.length; at += decile) {
+    const part = ages.slice(at, at + decile).sort((a, b) => a - b);
+    ageByTenth.push(1000 * (part[Math.floor(part.length / 2)] ?? NaN));
+  }
   ages.sort((a, b) => a - b);
+  beforeHeard.sort((a, b) => a - b);
+  const heardQuantile = (q: number) =>
+    1000 * (beforeHeard[Math.min(beforeHeard.length - 1, Math.floor(q * beforeHeard.length))] ?? NaN);
   const quantile = (q: number) => 1000 * (ages[Math.min(ages.length - 1, Math.floor(q * ages.length))] ?? NaN);
   const result: LiveResult = {
     seconds,
@@ -256,7 +273,9 @@ export async function liveRun(seconds: number, hop: number, transport: 'message'
     discontinuities,
     underrunEvents: stats ? stats.underrunEvents : null,
     underrunSeconds: stats ? stats.underrunDuration : null,
-    ageAtDeliveryMs: { p50: quantile(0.5), p99: quantile(0.99), max: quantile(1) },
+    ageAtDeliveryMs: { p50: quantile(0.5), p99: quantile(0.99), max: quantile(1), p50ByTenth: ageByTenth },
+    arrivalBeforeHeardMs: { p1: heardQuantile(0.01), p50: heardQuantile(0.5), p99: heardQuantile(0.99) },
+    outputLatencyMs: 1000 * (context.outputLatency + context.baseLatency),
     animationFrames,
     perAnimationFrameUs: {
       messages: (1000 * messageTime) / animationFrames,

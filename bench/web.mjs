@@ -115,7 +115,10 @@ try {
       `  playback underruns (late render quanta): ${live.underrunEvents ?? 'n/a'} events (${perMinute(live.underrunEvents, duration)}/min), ${live.underrunSeconds === null ? 'n/a' : (live.underrunSeconds * 1000).toFixed(1) + ' ms'}`,
     );
     console.log(
-      `  frame age at delivery (context time - frame end): p50 ${live.ageAtDeliveryMs.p50.toFixed(1)} ms, p99 ${live.ageAtDeliveryMs.p99.toFixed(1)} ms, max ${live.ageAtDeliveryMs.max.toFixed(1)} ms`,
+      `  frame age at delivery (context time - frame end): p50 ${live.ageAtDeliveryMs.p50.toFixed(1)} ms, p99 ${live.ageAtDeliveryMs.p99.toFixed(1)} ms, max ${live.ageAtDeliveryMs.max.toFixed(1)} ms; p50 per tenth of the run: ${live.ageAtDeliveryMs.p50ByTenth.map((value) => value.toFixed(0)).join(' ')} ms`,
+    );
+    console.log(
+      `  frame arrival before its audio is heard (getOutputTimestamp; base+output latency ${live.outputLatencyMs.toFixed(1)} ms): p1 ${live.arrivalBeforeHeardMs.p1.toFixed(1)} ms, p50 ${live.arrivalBeforeHeardMs.p50.toFixed(1)} ms, p99 ${live.arrivalBeforeHeardMs.p99.toFixed(1)} ms`,
     );
     console.log(
       `  main thread per animation frame (${live.animationFrames} frames): message handling ${live.perAnimationFrameUs.messages.toFixed(1)} µs, reading weights ${live.perAnimationFrameUs.weightsRead.toFixed(2)} µs (timer resolution 5 µs); one weights read ${live.weightsReadNs.toFixed(1)} ns`,

@@ -35,6 +35,13 @@ export interface PlaybackSource extends LipSyncSource {
   readonly leadNode: DelayNode | null;
   /** Visual lead in milliseconds, 0 … 1000; setting it changes the delay of what is heard. */
   leadMs: number;
+  /** The GainNode after the delay on the heard path, or null when not played out. */
+  readonly volumeNode: GainNode | null;
+  /**
+   * Linear gain of what is heard, 0 … 10 (1 = unchanged). Only the heard path: set it to 0
+   * to silence playback while the mouth keeps moving, in every browser.
+   */
+  volume: number;
 }
 
 /** Options of playback sources. */
@@ -45,6 +52,18 @@ export interface PlaybackOptions {
   output?: boolean;
   /** Where the heard sound goes; default `context.destination`. */
   destination?: AudioNode;
+  /** Linear gain of the heard sound, 0 … 10; default 1. The analysis is not affected. */
+  volume?: number;
+}
+
+/** Largest heard-path gain accepted (linear). */
+const MAX_VOLUME = 10;
+
+function assertVolume(volume: number): number {
+  if (typeof volume !== 'number' || !(volume >= 0 && volume <= MAX_VOLUME)) {
+    throw new LipSyncError(`volume must be a linear gain in [0, ${MAX_VOLUME}] (got ${String(volume)})`);
+  }
+  return volume;
 }
 
 function assertLead(leadMs: number): number {
@@ -74,45 +93,69 @@ function wirePlayback(
   heard: AudioNode | null,
   options: PlaybackOptions,
   defaultOutput: boolean,
-): { leadNode: DelayNode | null; disconnect: () => void } {
+): { leadNode: DelayNode | null; volumeNode: GainNode | null; disconnect: () => void } {
   const leadMs = assertLead(options.leadMs ?? DEFAULT_VISUAL_LEAD_MS);
+  const volume = assertVolume(options.volume ?? 1);
   tap.connect(node.input);
   let leadNode: DelayNode | null = null;
+  let volumeNode: GainNode | null = null;
   if ((options.output ?? defaultOutput) && heard) {
     leadNode = node.context.createDelay(MAX_VISUAL_LEAD_MS / 1000);
     leadNode.delayTime.value = leadMs / 1000;
-    heard.connect(leadNode);
-    leadNode.connect(options.destination ?? node.context.destination);
+    volumeNode = node.context.createGain();
+    volumeNode.gain.value = volume;
+    heard
+      .connect(leadNode)
+      .connect(volumeNode)
+      .connect(options.destination ?? node.context.destination);
   }
   const lead = leadNode;
+  const gain = volumeNode;
   return {
     leadNode,
+    volumeNode,
     disconnect: () => {
       try {
         tap.disconnect(node.input);
       } catch {
         // Already disconnected: nothing to undo.
       }
-      if (lead && heard) {
+      if (lead && gain && heard) {
         heard.disconnect(lead);
         lead.disconnect();
+        gain.disconnect();
       }
     },
   };
 }
 
-/** Adds a live `leadMs` property that retunes the heard-path delay. */
-function withLead<T extends object>(target: T, leadNode: DelayNode | null, initialMs: number): T & { leadMs: number } {
-  let current = initialMs;
+/** Adds live `leadMs` and `volume` properties that retune the heard path. */
+function withPlaybackControls<T extends object>(
+  target: T,
+  leadNode: DelayNode | null,
+  volumeNode: GainNode | null,
+  options: PlaybackOptions,
+): T & { leadMs: number; volume: number; volumeNode: GainNode | null } {
+  let lead = options.leadMs ?? DEFAULT_VISUAL_LEAD_MS;
+  let volume = options.volume ?? 1;
+  Object.defineProperty(target, 'volumeNode', { enumerable: true, value: volumeNode });
   Object.defineProperty(target, 'leadMs', {
     enumerable: true,
-    get: () => current,
+    get: () => lead,
     set: (value: number) => {
-      current = assertLead(value);
-      leadNode?.delayTime.setValueAtTime(current / 1000, leadNode.context.currentTime);
+      lead = assertLead(value);
+      leadNode?.delayTime.setValueAtTime(lead / 1000, leadNode.context.currentTime);
     },
   });
-  return target as T & { leadMs: number };
+  Object.defineProperty(target, 'volume', {
+    enumerable: true,
+    get: () => volume,
+    set: (value: number) => {
+      volume = assertVolume(value);
+      volumeNode?.gain.setValueAtTime(volume, volumeNode.context.currentTime);
+    },
+  });
+  return target as T & { leadMs: number; volume: number; volumeNode: GainNode | null };
 }
 
 function trackEnded(track: MediaStreamTrack, kind: string): LipSyncWebError | null {
@@ -242,7 +285,7 @@ function connectStreamInternal(
   const sourceNode = context.createMediaStreamSource(single);
   // The microphone is never heard: only playback streams may reach the speakers.
   const heard = kind === 'microphone' ? null : sourceNode;
-  const { leadNode, disconnect } = wirePlayback(node, sourceNode, heard, options, false);
+  const { leadNode, volumeNode, disconnect } = wirePlayback(node, sourceNode, heard, options, false);
   let disposed = false;
   const label = kind === 'microphone' ? 'microphone' : 'media stream';
   const onEnded = () => node.sourceEnded(attached, endedError(label));
@@ -257,16 +300,21 @@ function connectStreamInternal(
   };
   const attached: AttachedSource = {
     kind: label,
-    describeSilence: () => null,
+    // A live microphone always carries some noise; exact zeros mean it is muted somewhere upstream.
+    describeSilence: () =>
+      kind === 'microphone'
+        ? 'the microphone delivers exact zeros: it is muted (system settings, a hardware switch) or the device is not sending'
+        : null,
     checkEnded: () => trackEnded(track, label),
     dispose,
   };
   track.addEventListener('ended', onEnded);
   const forget = node.attachSource(attached);
-  const source = withLead(
+  const source = withPlaybackControls(
     { kind, output: sourceNode, stream, track, leadNode, dispose },
     leadNode,
-    options.leadMs ?? DEFAULT_VISUAL_LEAD_MS,
+    volumeNode,
+    options,
   );
   return source as MediaStreamSource;
 }
@@ -389,7 +437,7 @@ export function connectMediaElement(
   } else {
     elementNode.connect(tapInput);
   }
-  const { leadNode, disconnect } = wirePlayback(node, tapInput, elementNode, options, true);
+  const { leadNode, volumeNode, disconnect } = wirePlayback(node, tapInput, elementNode, options, true);
   let disposed = false;
   const dispose = () => {
     if (disposed) return;
@@ -417,10 +465,11 @@ export function connectMediaElement(
     dispose,
   };
   const forget = node.attachSource(attached);
-  const source = withLead(
+  const source = withPlaybackControls(
     { kind: 'media-element', output: tapInput, element, tap: captured ? 'capture' : 'element', leadNode, dispose },
     leadNode,
-    options.leadMs ?? DEFAULT_VISUAL_LEAD_MS,
+    volumeNode,
+    options,
   );
   return source as MediaElementSource;
 }
@@ -463,7 +512,7 @@ export function playAudioBuffer(
   const player = context.createBufferSource();
   player.buffer = buffer;
   player.loop = options.loop ?? false;
-  const { leadNode, disconnect } = wirePlayback(node, player, player, options, true);
+  const { leadNode, volumeNode, disconnect } = wirePlayback(node, player, player, options, true);
   let disposed = false;
   let resolveEnded = () => undefined as void;
   const ended = new Promise<void>((resolve) => {
@@ -495,10 +544,11 @@ export function playAudioBuffer(
     dispose,
   });
   player.start(options.when ?? context.currentTime, options.offset ?? 0);
-  const source = withLead(
+  const source = withPlaybackControls(
     { kind: 'buffer', output: player, player, ended, stop, leadNode, dispose },
     leadNode,
-    options.leadMs ?? DEFAULT_VISUAL_LEAD_MS,
+    volumeNode,
+    options,
   );
   return source as BufferSource;
 }

@@ -71,6 +71,15 @@ describe('dispose()', () => {
     }, 60_000);
   }
 
+  it('settles even while the context is suspended', async () => {
+    const page: Page = await openPage(browser, `${server.origin}/page.html`);
+    try {
+      expect(await page.evaluate(() => window.T.disposeWhileSuspended())).toBe('resolved');
+    } finally {
+      await page.close();
+    }
+  }, 30_000);
+
   it('100 create/dispose cycles per backend free their nodes and do not grow the heap', async () => {
     const page: Page = await openPage(browser, `${server.origin}/page.html`);
     try {

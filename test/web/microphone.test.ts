@@ -162,6 +162,8 @@ describe('fake microphone (a speech WAV with silences) through the worklet node'
     // The heard file source does reach the speakers, through the visual-lead delay: the check can see a path.
     expect(fromFiles.has('AudioDestination')).toBe(true);
     expect(fromFiles.has('Delay')).toBe(true);
+    expect(fromFiles.has('Gain')).toBe(true);
     expect(result.leadSeconds).toBeCloseTo(0.03, 6);
+    expect(result.heardGain).toBeCloseTo(0.5, 6);
   });
 });

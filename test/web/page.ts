@@ -257,6 +257,21 @@ declare global {
   }
 }
 
+/** Opens the microphone chosen by its deviceId from the device list and reports which device was opened. */
+export async function chosenMicrophoneRun() {
+  const context = realtimeContext();
+  await context.resume();
+  const node = await LipSync.createLipSync(context);
+  const devices = await LipSync.listMicrophones();
+  const wanted = devices[devices.length - 1] as LipSync.MicrophoneInfo;
+  const microphone = await LipSync.connectMicrophone(node, { deviceId: wanted.deviceId });
+  const opened = microphone.track.getSettings().deviceId;
+  const frames = await collect(node, 300);
+  await node.dispose();
+  await context.close();
+  return { wanted: wanted.deviceId, opened, devices: devices.length, frames: frames.length };
+}
+
 /** Runs the fake microphone and the same file as a buffer source side by side for `ms`. */
 export async function microphoneAndFile(fileUrl: string, ms: number) {
   const context = realtimeContext(48000);
@@ -269,6 +284,7 @@ export async function microphoneAndFile(fileUrl: string, ms: number) {
   LipSync.playAudioBuffer(fileNode, buffer, { output: false, loop: true });
   const heard = LipSync.playAudioBuffer(heardNode, buffer, { loop: true, leadMs: 30 });
   heard.output.disconnect(heardNode.input);
+  heard.volume = 0.5;
   // Chromium's fake capture device drops audio while it starts; let it settle before comparing.
   await sleep(1000);
   const [mic, file] = await Promise.all([collect(micNode, ms), collect(fileNode, ms)]);
@@ -285,6 +301,7 @@ export async function microphoneAndFile(fileUrl: string, ms: number) {
     devices: devices.length,
     deviceLabelled: devices.some((device) => device.label !== ''),
     leadSeconds: heard.leadNode?.delayTime.value ?? null,
+    heardGain: heard.volumeNode?.gain.value ?? null,
     sampleRate: context.sampleRate,
   };
   await Promise.all([micNode.dispose(), fileNode.dispose(), heardNode.dispose()]);
@@ -608,12 +625,12 @@ export async function insecureRun() {
   return result;
 }
 
-/** Tries to open the microphone and returns the error code and message. */
-export async function microphoneErrorRun() {
+/** Tries to open the microphone (optionally a given device) and returns the error code and message. */
+export async function microphoneErrorRun(deviceId?: string) {
   const context = realtimeContext();
   const node = await LipSync.createLipSync(context);
   try {
-    await LipSync.connectMicrophone(node);
+    await LipSync.connectMicrophone(node, deviceId === undefined ? {} : { deviceId });
     return { code: 'none', message: '' };
   } catch (error) {
     return { code: (error as LipSync.LipSyncWebError).code, message: (error as Error).message };
@@ -699,4 +716,14 @@ export async function createDisposeCycles(count: number, backend: LipSync.LipSyn
     await node.dispose();
   }
   return framesSeen;
+}
+
+/** Disposes a node while its context is suspended; reports whether dispose() settled within 2 s. */
+export async function disposeWhileSuspended(): Promise<string> {
+  const context = realtimeContext();
+  await context.suspend();
+  const node = await LipSync.createLipSync(context);
+  const outcome = await Promise.race([node.dispose().then(() => 'resolved'), sleep(2000).then(() => 'timeout')]);
+  await context.close();
+  return outcome;
 }

@@ -82,6 +82,16 @@ describe('MediaStream, microphone and AudioNode sources', () => {
     }
   }
 
+  it('opens the microphone chosen by deviceId, and reports a deviceId that is gone', async () => {
+    const run = await page.evaluate(() => window.T.chosenMicrophoneRun());
+    expect(run.devices).toBeGreaterThan(0);
+    expect(run.opened).toBe(run.wanted);
+    expect(run.frames).toBeGreaterThan(20);
+    const gone = await page.evaluate(() => window.T.microphoneErrorRun('no-such-device'));
+    expect(gone.code).toBe('no-input-device');
+    expect(gone.message).toMatch(/^lipsync-live: no microphone was found/);
+  }, 30_000);
+
   it("analyses the application's own AnalyserNode without touching its settings", async () => {
     const run = await page.evaluate(() => window.T.analyserSourceRun(600));
     expect(run.maxMouthOpen).toBeGreaterThan(0.1);
