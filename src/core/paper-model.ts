@@ -18,6 +18,12 @@ export class PaperModel {
   /** E[m] of the last frame. */
   readonly energies: Float64Array;
   private sensitivity: number;
+  private decibelBins: number;
+
+  /** Samples of history the model reads per frame (fftSize). */
+  get historyLength(): number {
+    return this.analyser.fftSize;
+  }
 
   /**
    * @param options - Resolved engine options.
@@ -29,7 +35,8 @@ export class PaperModel {
     this.bins = new Int32Array(options.bandEdges.length);
     this.energies = new Float64Array(options.bandEdges.length - 1);
     this.sensitivity = options.sensitivity;
-    bandBins(options.bandEdges, options.vocalTract, options.fftSize, sampleRate, this.bins);
+    this.decibelBins = 0;
+    this.configure(options, sampleRate);
   }
 
   /**
@@ -38,11 +45,21 @@ export class PaperModel {
    *
    * @param options - Resolved options with the same fftSize and band count.
    * @param sampleRate - Sample rate in Hz.
+   * @param hopSeconds - Hop between frames in s; unused, since the paper smooths once per frame whatever the hop.
    */
-  update(options: ResolvedOptions, sampleRate: number): void {
+  update(options: ResolvedOptions, sampleRate: number, hopSeconds?: number): void {
+    if (hopSeconds !== undefined && !(hopSeconds > 0)) return;
     this.analyser.smoothingTimeConstant = options.smoothing;
     this.sensitivity = options.sensitivity;
+    this.configure(options, sampleRate);
+  }
+
+  private configure(options: ResolvedOptions, sampleRate: number): void {
     bandBins(options.bandEdges, options.vocalTract, options.fftSize, sampleRate, this.bins);
+    // Without a spectrum to show, only the bins the bands read need the logarithm.
+    this.decibelBins = options.includeSpectrum
+      ? this.analyser.frequencyBinCount
+      : (this.bins[this.bins.length - 1] as number);
   }
 
   /** Forgets the smoothing state. */
@@ -58,8 +75,8 @@ export class PaperModel {
    * @param out - Weights to write.
    */
   analyse(ring: Float32Array, start: number, out: LipWeights): void {
-    const decibels = this.analyser.analyse(ring, start);
-    applySensitivity(decibels, this.sensitivity, this.processed);
+    const decibels = this.analyser.analyse(ring, start, this.decibelBins);
+    applySensitivity(decibels, this.sensitivity, this.processed, this.decibelBins);
     bandEnergies(this.processed, this.bins, this.energies);
     paperRules(this.energies, out);
   }

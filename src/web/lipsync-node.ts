@@ -3,6 +3,7 @@ import { applySensitivity, bandBins, bandEnergies } from '../core/bands.js';
 import { paperRules, type LipWeights } from '../core/rules.js';
 import { assertSampleRate, resolveOptions, type LipSyncOptions, type ResolvedOptions } from '../core/options.js';
 import { LipSyncError } from '../core/errors.js';
+import { DEFAULT_PRESET, PRESETS } from '../core/presets.js';
 import { LipSyncWebError } from './errors.js';
 import { TypedEmitter, type Unsubscribe } from './events.js';
 import { describeAutoplay, isOfflineContext } from './autoplay.js';
@@ -62,7 +63,10 @@ export interface LipSyncEvents {
 
 /** Options of {@link createLipSync}: the engine options plus the browser-side ones. */
 export interface CreateLipSyncOptions extends LipSyncOptions {
-  /** Analysis backend; default `'worklet'` (falls back to `'analyser'` where AudioWorklet is unavailable, unless `fallback` is false). */
+  /**
+   * Analysis backend; default `'worklet'` (falls back to `'analyser'` where AudioWorklet is unavailable, unless
+   * `fallback` is false). The analyser backend runs the paper model only: without a preset it uses `paper`.
+   */
   backend?: LipSyncBackend;
   /** Fall back to the analyser backend when the worklet cannot run; default true. */
   fallback?: boolean;
@@ -151,12 +155,33 @@ export class LipSyncNode {
   private endedSources = false;
 
   /** @internal Use {@link createLipSync}. */
-  constructor(context: BaseAudioContext, options: CreateLipSyncOptions, fallbackReason: LipSyncWebError | null) {
+  constructor(context: BaseAudioContext, options: CreateLipSyncOptions, fallback: LipSyncWebError | null) {
+    let fallbackReason = fallback;
     this.context = context;
     this.hopFromUser = options.hopSize !== undefined || options.frameRate !== undefined;
     const core = engineOptions(options);
     const backend: LipSyncBackend = fallbackReason ? 'analyser' : (options.backend ?? 'worklet');
     if (backend === 'worklet' && !this.hopFromUser) core.hopSize = DEFAULT_WORKLET_HOP;
+    if (backend === 'analyser') {
+      const preset = core.preset ?? DEFAULT_PRESET;
+      if (PRESETS[preset].model !== 'paper') {
+        // An AnalyserNode computes only the paper's spectrum (Blackman window, smoothing on magnitude).
+        if (!fallbackReason && core.preset !== undefined) {
+          throw new LipSyncWebError(
+            `the analyser backend runs only the paper model; preset "${preset}" needs the worklet backend`,
+            'not-supported',
+          );
+        }
+        core.preset = 'paper';
+        if (fallbackReason && options.preset !== undefined) {
+          fallbackReason = new LipSyncWebError(
+            `${fallbackReason.message.replace(/^lipsync-live: /, '')} with the paper preset instead of "${preset}"`,
+            'worklet-unavailable',
+            fallbackReason.cause,
+          );
+        }
+      }
+    }
     this.shadow = new LipSyncEngine(context.sampleRate, core);
     this.backendName = backend;
     this.silenceTimeout = options.silenceTimeout ?? DEFAULT_SILENCE_TIMEOUT;
@@ -245,6 +270,12 @@ export class LipSyncNode {
   setOptions(changes: LipSyncOptions): void {
     this.assertLive();
     const next: LipSyncOptions = { ...changes };
+    if (next.preset !== undefined && !this.worklet && PRESETS[next.preset]?.model !== 'paper') {
+      throw new LipSyncWebError(
+        `the analyser backend runs only the paper model; preset "${String(next.preset)}" needs the worklet backend`,
+        'not-supported',
+      );
+    }
     if (next.hopSize !== undefined || next.frameRate !== undefined) this.hopFromUser = true;
     else if (next.preset !== undefined && this.worklet && !this.hopFromUser) next.hopSize = DEFAULT_WORKLET_HOP;
     this.shadow.setOptions(next);

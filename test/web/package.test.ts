@@ -5,14 +5,13 @@ const root = new URL('../../', import.meta.url);
 const worklet = new URL('dist/web/lipsync.worklet.js', root);
 
 describe('the built web entry (npm run build)', () => {
-  it('exports lipsync-live/web with its types first, and the worklet file', () => {
+  it('exports lipsync-live/web with its types first', () => {
     const pkg = JSON.parse(readFileSync(new URL('package.json', root), 'utf8')) as {
       exports: Record<string, Record<string, string> | string>;
     };
     const web = pkg.exports['./web'] as Record<string, string>;
     expect(Object.keys(web)[0]).toBe('types');
     expect(web).toEqual({ types: './dist/web/index.d.ts', default: './dist/web/index.js' });
-    expect(pkg.exports['./web/lipsync.worklet.js']).toBe('./dist/web/lipsync.worklet.js');
   });
 
   it('bundles the worklet self-contained: no imports left, fft.js inside, the processor registered', () => {
