@@ -110,8 +110,9 @@ export async function measureOnsetLatency(): Promise<LatencyResult[]> {
       options: { preset: 'paper', frameRate: 60 },
       readEvery: null,
     },
-    { name: 'worklet, default (hop 256)', options: {}, readEvery: null },
-    { name: 'worklet, hop 128', options: { hopSize: 128 }, readEvery: null },
+    { name: 'worklet, paper preset, default hop 256', options: { preset: 'paper' }, readEvery: null },
+    { name: 'worklet, paper preset, hop 128', options: { preset: 'paper', hopSize: 128 }, readEvery: null },
+    { name: 'worklet, default preset (default model), default hop 256', options: {}, readEvery: null },
   ];
   const results: LatencyResult[] = [];
   for (const config of configs) {

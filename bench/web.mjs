@@ -96,7 +96,9 @@ try {
   }
   const paper = latencies[0];
   const worklet = latencies[2];
-  console.log(`  ratio paper-analyser / worklet-default: ${(paper.meanMs / worklet.meanMs).toFixed(2)}x`);
+  console.log(
+    `  ratio paper-analyser / worklet (paper preset, hop 256): ${(paper.meanMs / worklet.meanMs).toFixed(2)}x`,
+  );
 
   const perMinute = (events, duration) => (events === null ? 'n/a' : ((events * 60) / duration).toFixed(2));
   for (const [transport, duration] of [

@@ -399,7 +399,7 @@ export async function streamEndRun(input: 'stream' | 'microphone', endBy: EndBy)
   const context = realtimeContext();
   await context.resume();
   const record = recorder();
-  const node = await LipSync.createLipSync(context, { listeners: record.listeners });
+  const node = await LipSync.createLipSync(context, { preset: 'paper', listeners: record.listeners });
   let track: MediaStreamTrack;
   let stopVowel = () => undefined as void;
   if (input === 'stream') {
@@ -437,7 +437,7 @@ export async function streamEndRun(input: 'stream' | 'microphone', endBy: EndBy)
 export async function analyserSourceRun(ms: number) {
   const context = realtimeContext();
   await context.resume();
-  const node = await LipSync.createLipSync(context);
+  const node = await LipSync.createLipSync(context, { preset: 'paper' });
   const analyser = context.createAnalyser();
   analyser.fftSize = 4096;
   analyser.smoothingTimeConstant = 0.1;
@@ -461,7 +461,8 @@ export async function vowelRun(options: CreateLipSyncOptions, ms: number) {
   const context = realtimeContext();
   await context.resume();
   const record = recorder();
-  const node = await LipSync.createLipSync(context, { ...options, listeners: record.listeners });
+  // The synthetic vowel is a steady tone: the paper rules respond to it, the default model's speech gate rightly does not.
+  const node = await LipSync.createLipSync(context, { preset: 'paper', ...options, listeners: record.listeners });
   const source = vowel(context);
   LipSync.connectNode(node, source.output);
   const frames = await collect(node, ms);
@@ -481,7 +482,7 @@ export async function vowelRun(options: CreateLipSyncOptions, ms: number) {
 export async function liveOptionsRun() {
   const context = realtimeContext();
   await context.resume();
-  const node = await LipSync.createLipSync(context);
+  const node = await LipSync.createLipSync(context, { preset: 'paper' });
   const source = vowel(context);
   LipSync.connectNode(node, source.output);
   const normal = await collect(node, 400);
@@ -529,6 +530,7 @@ export async function fallbackRun() {
     code: node.lastError?.code,
     message: node.lastError?.message,
     frames: frames.length,
+    preset: node.options.preset,
   };
   let strict = '';
   try {
@@ -536,10 +538,19 @@ export async function fallbackRun() {
   } catch (error) {
     strict = (error as LipSync.LipSyncWebError).code;
   }
+  let analyserDefault = '';
+  try {
+    await LipSync.createLipSync(context, { backend: 'analyser', preset: 'default' });
+  } catch (error) {
+    analyserDefault = `${(error as LipSync.LipSyncWebError).code}: ${(error as Error).message}`;
+  }
+  const analyser = await LipSync.createLipSync(context, { backend: 'analyser' });
+  const analyserPreset = analyser.options.preset;
+  await analyser.dispose();
   source.stop();
   await node.dispose();
   await context.close();
-  return { fellBack, strict };
+  return { fellBack, strict, analyserDefault, analyserPreset, fellBackPreset: fellBack.preset };
 }
 
 /** What {@link startAutoplayScenario} saw before any gesture. */
@@ -559,7 +570,7 @@ export interface AutoplayBefore {
 export async function startAutoplayScenario(): Promise<void> {
   const context = new AudioContext({ sampleRate: 48000 });
   const record = recorder();
-  const node = await LipSync.createLipSync(context, { listeners: record.listeners });
+  const node = await LipSync.createLipSync(context, { preset: 'paper', listeners: record.listeners });
   const source = vowel(context);
   LipSync.connectNode(node, source.output);
   const frames: PlainFrame[] = [];

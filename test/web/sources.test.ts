@@ -140,6 +140,10 @@ describe('backends, transports and live options', () => {
     expect(run.fellBack.message).toMatch(/^lipsync-live: the AudioWorklet module .* failed to load/);
     expect(run.fellBack.frames).toBeGreaterThan(5);
     expect(run.strict).toBe('worklet-unavailable');
+    // An AnalyserNode computes only the paper's spectrum: without a preset the analyser backend runs `paper`.
+    expect(run.fellBackPreset).toBe('paper');
+    expect(run.analyserPreset).toBe('paper');
+    expect(run.analyserDefault).toMatch(/^not-supported: lipsync-live: the analyser backend runs only the paper model/);
   }, 30_000);
 
   it('uses a SharedArrayBuffer when the page is cross-origin isolated', async () => {
