@@ -49,6 +49,8 @@ class LipSyncProcessor extends AudioWorkletProcessor {
   private batch = new Float64Array(0);
   private batchCount = 0;
   private stride = FRAME_HEADER;
+  private energyCount = 0;
+  private spectrumCount = 0;
   private readonly silentQuantum = new Float32Array(typeof renderQuantumSize === 'number' ? renderQuantumSize : 128);
   private readonly collect = (frame: Readonly<LipSyncFrame>) => this.store(frame);
 
@@ -144,9 +146,6 @@ class LipSyncProcessor extends AudioWorkletProcessor {
 
   private prepareBatch(quantum: number): void {
     const options = this.engine.options;
-    const energies = options.includeEnergies ? options.bandEdges.length - 1 : 0;
-    const spectrum = options.includeSpectrum ? options.fftSize >> 1 : 0;
-    this.stride = FRAME_HEADER + energies + spectrum;
     const hop = options.hopSize ?? Math.max(1, Math.floor(sampleRate / (options.frameRate as number)));
     const maxFrames = Math.ceil(quantum / hop) + 1;
     if (this.batch.length < maxFrames * this.stride) this.batch = new Float64Array(maxFrames * this.stride);
@@ -155,6 +154,15 @@ class LipSyncProcessor extends AudioWorkletProcessor {
 
   private store(frame: Readonly<LipSyncFrame>): void {
     const contextTime = this.originFrame / sampleRate + frame.time;
+    // The model decides how many energies and spectrum bins a frame carries; a change starts a new batch.
+    const energies = frame.energies?.length ?? 0;
+    const spectrum = frame.spectrum?.length ?? 0;
+    if (energies !== this.energyCount || spectrum !== this.spectrumCount) {
+      this.flush();
+      this.energyCount = energies;
+      this.spectrumCount = spectrum;
+      this.stride = FRAME_HEADER + energies + spectrum;
+    }
     if (this.sharedInts && this.sharedFrames && this.stride === FRAME_HEADER) {
       const written = Atomics.load(this.sharedInts, 0);
       const at = (written % SHARED_CAPACITY) * FRAME_HEADER;
@@ -180,24 +188,16 @@ class LipSyncProcessor extends AudioWorkletProcessor {
     batch[at++] = frame.lipsClosed;
     batch[at++] = frame.mouthOpen;
     if (frame.energies) batch.set(frame.energies, at);
-    if (frame.spectrum) batch.set(frame.spectrum, at + (frame.energies?.length ?? 0));
+    if (frame.spectrum) batch.set(frame.spectrum, at + energies);
     this.batchCount++;
   }
 
   private flush(): void {
     if (this.batchCount === 0) return;
     const data = this.batch.slice(0, this.batchCount * this.stride);
-    const options = this.engine.options;
-    this.send(
-      {
-        type: 'frames',
-        data,
-        stride: this.stride,
-        energies: options.includeEnergies ? options.bandEdges.length - 1 : 0,
-        spectrum: options.includeSpectrum ? options.fftSize >> 1 : 0,
-      },
-      [data.buffer],
-    );
+    this.send({ type: 'frames', data, stride: this.stride, energies: this.energyCount, spectrum: this.spectrumCount }, [
+      data.buffer,
+    ]);
     this.batchCount = 0;
   }
 }

@@ -13,7 +13,17 @@ export interface PlainFrame {
   lipsClosed: number;
   mouthOpen: number;
   energies?: number[];
+  /** Length and sum of the finite values of the spectrum, a checksum that keeps the payload small. */
+  spectrum?: { length: number; sum: number };
 }
+
+function spectrumChecksum(spectrum: ArrayLike<number>): { length: number; sum: number } {
+  let sum = 0;
+  for (let i = 0; i < spectrum.length; i++) if (Number.isFinite(spectrum[i])) sum += spectrum[i] as number;
+  return { length: spectrum.length, sum };
+}
+
+export { spectrumChecksum };
 
 export function plain(frame: WebLipSyncFrame): PlainFrame {
   const out: PlainFrame = {
@@ -24,6 +34,7 @@ export function plain(frame: WebLipSyncFrame): PlainFrame {
     mouthOpen: frame.mouthOpen,
   };
   if (frame.energies) out.energies = [...frame.energies];
+  if (frame.spectrum) out.spectrum = spectrumChecksum(frame.spectrum);
   return out;
 }
 

@@ -10,7 +10,7 @@ import {
 import { launchChromium, type TestServer } from '../helpers/browser.js';
 import { readWav } from '../helpers/wav.js';
 import { openPage, routeSamples, serveWebPage } from './harness.js';
-import type { PlainFrame } from './page.js';
+import { spectrumChecksum, type PlainFrame } from './page.js';
 
 const speech48 = readWav(new URL('../fixtures/speech-48000.wav', import.meta.url));
 const speech44 = readWav(new URL('../fixtures/speech-44100.wav', import.meta.url));
@@ -59,6 +59,12 @@ describe('worklet backend in an OfflineAudioContext vs analyzeBuffer() in Node',
       options: { preset: 'paper-male', hopSize: 128, includeEnergies: true },
     },
     {
+      name: 'default preset with energies and spectrum at 48 kHz',
+      url: '/speech-48000.f32',
+      pcm: speech48,
+      options: { preset: 'default', includeEnergies: true, includeSpectrum: true },
+    },
+    {
       name: 'fractional hop (frameRate 90) at 44.1 kHz',
       url: '/speech-44100.f32',
       pcm: speech44,
@@ -94,6 +100,16 @@ describe('worklet backend in an OfflineAudioContext vs analyzeBuffer() in Node',
             ),
           );
           expect(worst).toBeLessThanOrEqual(1e-4);
+        }
+        if (options.includeSpectrum) {
+          for (let i = 0; i < expected.length; i++) {
+            const checksum = spectrumChecksum((expected[i] as LipSyncFrame).spectrum as Float64Array);
+            const received = result.frames[i]?.spectrum;
+            expect(received?.length).toBe(checksum.length);
+            expect(Math.abs((received?.sum ?? NaN) - checksum.sum)).toBeLessThanOrEqual(
+              1e-6 * Math.max(1, Math.abs(checksum.sum)),
+            );
+          }
         }
       },
       60_000,
