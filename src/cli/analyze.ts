@@ -1,0 +1,80 @@
+import { basename } from 'node:path';
+import { LipSyncEngine, MAX_SAMPLE_RATE, MIN_SAMPLE_RATE, type LipSyncOptions } from '../core/index.js';
+import { TrackBuilder, type LipTrack } from '../core/formats/index.js';
+import { InputError, decodeFile, type AudioFormat, type ByteProgress } from './decode.js';
+
+/** What one analysis needs: engine options and the output frame rate. */
+export interface AnalyzeSettings {
+  /** Engine options (preset, sensitivity, smoothing, vocal tract); the engine keeps its preset's own analysis frame rate. */
+  readonly engine: LipSyncOptions;
+  /** Output frames per second, in Hz. */
+  readonly frameRate: number;
+  /** Name and version written into outputs, e.g. `lipsync-live 0.1.0`. */
+  readonly generator: string;
+}
+
+/** A decoded, analysed input. */
+export interface AnalyzedFile {
+  /** The baked track at the output frame rate. */
+  readonly track: LipTrack;
+  /** The detected input format. */
+  readonly format: AudioFormat;
+}
+
+/**
+ * Decodes a file and runs the engine over it as a stream (bounded memory), then resamples the
+ * analysis frames to the output frame rate (see {@link TrackBuilder}).
+ *
+ * @throws {@link InputError} for anything wrong with the file.
+ */
+export async function analyzeFile(
+  path: string,
+  settings: AnalyzeSettings,
+  onProgress?: ByteProgress,
+): Promise<AnalyzedFile> {
+  let engine: LipSyncEngine | null = null;
+  const builder = new TrackBuilder(settings.frameRate);
+  let samplesSeen = 0;
+  const onFrame = builder.add.bind(builder);
+  const result = await decodeFile(
+    path,
+    (samples, sampleRate) => {
+      if (engine === null) {
+        if (!(sampleRate >= MIN_SAMPLE_RATE && sampleRate <= MAX_SAMPLE_RATE)) {
+          throw new InputError(`sample rate ${sampleRate} Hz is outside ${MIN_SAMPLE_RATE}…${MAX_SAMPLE_RATE} Hz`);
+        }
+        engine = new LipSyncEngine(sampleRate, settings.engine);
+      }
+      for (let i = 0; i < samples.length; i++) {
+        if (!Number.isFinite(samples[i] as number)) {
+          const index = samplesSeen + i;
+          throw new InputError(
+            `sample ${index} (at ${(index / sampleRate).toFixed(3)} s) is ${String(samples[i])}; audio samples must be finite`,
+          );
+        }
+      }
+      samplesSeen += samples.length;
+      engine.push(samples, onFrame);
+    },
+    onProgress,
+  );
+  if (result.samples === 0 || engine === null) throw new InputError('no audio samples in the file');
+  const resolved = (engine as LipSyncEngine).options;
+  const track = builder.finish({
+    source: basename(path),
+    duration: result.samples / result.sampleRate,
+    sampleRate: result.sampleRate,
+    frameRate: settings.frameRate,
+    preset: resolved.preset,
+    params: {
+      sensitivity: resolved.sensitivity,
+      smoothing: resolved.smoothing,
+      vocalTract: resolved.vocalTract,
+      fftSize: resolved.fftSize,
+      analysisFrameRate: resolved.frameRate ?? result.sampleRate / (resolved.hopSize as number),
+      bandEdges: resolved.bandEdges,
+    },
+    generator: settings.generator,
+  });
+  return { track, format: result.format };
+}

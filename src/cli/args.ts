@@ -1,0 +1,180 @@
+import { parseArgs } from 'node:util';
+import { DEFAULT_PRESET, PRESET_NAMES, resolveOptions, type LipSyncOptions, type PresetName } from '../core/index.js';
+import { FORMAT_NAMES, type FormatName } from '../core/formats/index.js';
+import { RIG_NAMES, type RigName } from '../core/rigs.js';
+
+/** A command line that cannot run; exit code 2. */
+export class UsageError extends Error {
+  /** @param message - What is wrong with the command line. */
+  constructor(message: string) {
+    super(message);
+    this.name = 'UsageError';
+  }
+}
+
+/** The parsed `lipsync analyze` command line. */
+export interface AnalyzeCommand {
+  /** `analyze`. */
+  readonly command: 'analyze';
+  /** Files and folders, as given. */
+  readonly inputs: readonly string[];
+  /** `-o`: the output file for a single input; `null` when not given. */
+  readonly output: string | null;
+  /** `--out-dir`: the folder for outputs; `null` when not given. */
+  readonly outDir: string | null;
+  /** `--format`; default `json`. */
+  readonly format: FormatName;
+  /** `--rig`; default `paper`. */
+  readonly rig: RigName;
+  /** Engine options from `--preset`, `--sensitivity`, `--smoothness`, `--vocal-tract`. */
+  readonly engine: LipSyncOptions;
+  /** `--frame-rate`: output frames per second in Hz; default 60. */
+  readonly frameRate: number;
+  /** `--jobs`: worker threads; default the number of cores. */
+  readonly jobs: number;
+  /** `--machine-readable`: JSON-lines progress on stderr. */
+  readonly machineReadable: boolean;
+  /** `--quiet`: no progress, only errors. */
+  readonly quiet: boolean;
+}
+
+/** What the command line asks for. */
+export type Command = AnalyzeCommand | { readonly command: 'help' } | { readonly command: 'version' };
+
+/** Default output frames per second, in Hz. */
+export const DEFAULT_FRAME_RATE = 60;
+/** Highest accepted `--frame-rate`, in Hz. */
+export const MAX_FRAME_RATE = 1000;
+
+/** The `--help` text. */
+export function helpText(defaultJobs: number): string {
+  return `Usage: lipsync analyze INPUT... [options]
+
+Bakes lip-sync tracks from audio files. INPUT is a file or a folder (searched recursively for
+.wav .wave .mp3 .ogg .oga .opus .flac). With one file and no -o/--out-dir the result goes to
+standard output; otherwise each input gets a file (beside the input, or under --out-dir).
+
+Output
+  -o, --output FILE       write the result of the single input to FILE
+  -d, --out-dir DIR       write every result under DIR (folder structure of folder inputs kept)
+  -f, --format NAME       ${FORMAT_NAMES.join(' | ')} (default json)
+      --rig NAME          channel names: ${RIG_NAMES.join(' | ')} (default paper)
+      --frame-rate HZ     output frames per second, > 0 and ≤ ${MAX_FRAME_RATE} (default ${DEFAULT_FRAME_RATE})
+
+Analysis (defaults come from the preset)
+      --preset NAME       ${PRESET_NAMES.join(' | ')} (default ${DEFAULT_PRESET})
+      --sensitivity D     sensitivity δ, dimensionless, −10 … 10 (paper 0.5)
+      --smoothness T      smoothing τ per analysis frame, 0 … 0.999 (paper 0.6)
+      --vocal-tract G     vocal-tract factor γ, 0.5 … 2 (paper 1; about 0.8 for male voices)
+
+Batch
+  -j, --jobs N            worker threads, ≥ 1 (default ${defaultJobs}, the number of cores)
+      --machine-readable  JSON-lines progress and results on stderr
+  -q, --quiet             no progress, only error lines
+  -h, --help              this text
+  -v, --version           the version
+
+Exit codes: 0 every input done, 1 some inputs failed (the others were still processed),
+2 usage error (nothing processed).
+`;
+}
+
+function number(name: string, text: string | undefined): number | undefined {
+  if (text === undefined) return undefined;
+  const value = Number(text);
+  if (text.trim() === '' || !Number.isFinite(value)) throw new UsageError(`--${name} must be a number (got "${text}")`);
+  return value;
+}
+
+function oneOf<T extends string>(name: string, value: string | undefined, allowed: readonly T[], fallback: T): T {
+  if (value === undefined) return fallback;
+  if (!(allowed as readonly string[]).includes(value)) {
+    throw new UsageError(`--${name} must be one of ${allowed.join(', ')} (got "${value}")`);
+  }
+  return value as T;
+}
+
+/**
+ * Parses the arguments after `node main.js`.
+ *
+ * @param argv - The arguments, e.g. `['analyze', 'a.wav', '-f', 'csv']`.
+ * @param defaultJobs - The `--jobs` default (number of cores).
+ * @throws {@link UsageError} for anything that cannot run.
+ */
+export function parseCommandLine(argv: readonly string[], defaultJobs: number): Command {
+  let parsed;
+  try {
+    parsed = parseArgs({
+      args: [...argv],
+      allowPositionals: true,
+      strict: true,
+      options: {
+        output: { type: 'string', short: 'o' },
+        'out-dir': { type: 'string', short: 'd' },
+        format: { type: 'string', short: 'f' },
+        rig: { type: 'string' },
+        'frame-rate': { type: 'string' },
+        preset: { type: 'string' },
+        sensitivity: { type: 'string' },
+        smoothness: { type: 'string' },
+        'vocal-tract': { type: 'string' },
+        jobs: { type: 'string', short: 'j' },
+        'machine-readable': { type: 'boolean' },
+        quiet: { type: 'boolean', short: 'q' },
+        help: { type: 'boolean', short: 'h' },
+        version: { type: 'boolean', short: 'v' },
+      },
+    });
+  } catch (error) {
+    throw new UsageError((error as Error).message.split('\n')[0] as string);
+  }
+  const { values, positionals } = parsed;
+  if (values.help) return { command: 'help' };
+  if (values.version) return { command: 'version' };
+  const [command, ...inputs] = positionals;
+  if (command === undefined) throw new UsageError('no command given; expected "analyze"');
+  if (command !== 'analyze') throw new UsageError(`unknown command "${command}"; expected "analyze"`);
+  if (inputs.length === 0) throw new UsageError('analyze needs at least one input file or folder');
+  if (values.output !== undefined && values['out-dir'] !== undefined) {
+    throw new UsageError('use either -o/--output or --out-dir, not both');
+  }
+  const frameRate = number('frame-rate', values['frame-rate']) ?? DEFAULT_FRAME_RATE;
+  if (!(frameRate > 0 && frameRate <= MAX_FRAME_RATE)) {
+    throw new UsageError(`--frame-rate must be > 0 and ≤ ${MAX_FRAME_RATE} frames per second (got ${frameRate})`);
+  }
+  const jobs = number('jobs', values.jobs) ?? defaultJobs;
+  if (!Number.isInteger(jobs) || jobs < 1)
+    throw new UsageError(`--jobs must be a whole number ≥ 1 (got ${values.jobs})`);
+  const engine: LipSyncOptions = {};
+  engine.preset = oneOf<PresetName>('preset', values.preset, PRESET_NAMES, DEFAULT_PRESET);
+  const sensitivity = number('sensitivity', values.sensitivity);
+  const smoothing = number('smoothness', values.smoothness);
+  const vocalTract = number('vocal-tract', values['vocal-tract']);
+  if (sensitivity !== undefined) engine.sensitivity = sensitivity;
+  if (smoothing !== undefined) engine.smoothing = smoothing;
+  if (vocalTract !== undefined) engine.vocalTract = vocalTract;
+  try {
+    resolveOptions(engine);
+  } catch (error) {
+    const flag: Record<string, string> = {
+      smoothing: 'smoothness',
+      vocalTract: 'vocal-tract',
+      sensitivity: 'sensitivity',
+    };
+    const message = (error as Error).message.replace(/^lipsync-live: /, '');
+    throw new UsageError(message.replace(/^(\w+)/, (name) => (flag[name] ? `--${flag[name]}` : name)));
+  }
+  return {
+    command: 'analyze',
+    inputs,
+    output: values.output ?? null,
+    outDir: values['out-dir'] ?? null,
+    format: oneOf<FormatName>('format', values.format, FORMAT_NAMES, 'json'),
+    rig: oneOf<RigName>('rig', values.rig, RIG_NAMES, 'paper'),
+    engine,
+    frameRate,
+    jobs,
+    machineReadable: values['machine-readable'] === true,
+    quiet: values.quiet === true,
+  };
+}

@@ -1,0 +1,100 @@
+#!/usr/bin/env node
+/**
+ * The `lipsync` command: bakes lip-sync tracks from audio files. Data goes to stdout (or files),
+ * diagnostics and progress to stderr. Exit codes: 0 all inputs done, 1 some failed, 2 usage error.
+ */
+import { readFileSync } from 'node:fs';
+import { availableParallelism } from 'node:os';
+import { EXPORTERS } from '../core/formats/index.js';
+import { UsageError, helpText, parseCommandLine } from './args.js';
+import { runBatch } from './batch.js';
+import { planJobs } from './inputs.js';
+import { BarReporter, MachineReporter, PlainReporter, type Reporter } from './progress.js';
+
+/** Exit code when every input was processed. */
+const EXIT_OK = 0;
+/** Exit code when at least one input failed (the others were still processed). */
+const EXIT_SOME_FAILED = 1;
+/** Exit code for a command line that cannot run. */
+const EXIT_USAGE = 2;
+
+function version(): string {
+  const manifest = JSON.parse(readFileSync(new URL('../../package.json', import.meta.url), 'utf8')) as {
+    version: string;
+  };
+  return manifest.version;
+}
+
+const writeErr = (text: string): void => {
+  process.stderr.write(text);
+};
+
+async function main(argv: readonly string[]): Promise<number> {
+  const cores = availableParallelism();
+  let command;
+  try {
+    command = parseCommandLine(argv, cores);
+  } catch (error) {
+    if (error instanceof UsageError) {
+      writeErr(`lipsync-live: ${error.message}\nTry 'lipsync --help'.\n`);
+      return EXIT_USAGE;
+    }
+    throw error;
+  }
+  if (command.command === 'help') {
+    process.stdout.write(helpText(cores));
+    return EXIT_OK;
+  }
+  if (command.command === 'version') {
+    process.stdout.write(`lipsync-live ${version()}\n`);
+    return EXIT_OK;
+  }
+  const exporter = EXPORTERS[command.format];
+  const plan = await planJobs(command.inputs, {
+    output: command.output,
+    outDir: command.outDir,
+    extension: exporter.extension,
+  });
+  if (plan.usage !== null) {
+    writeErr(`lipsync-live: ${plan.usage}\nTry 'lipsync --help'.\n`);
+    return EXIT_USAGE;
+  }
+  let reporter: Reporter;
+  if (command.machineReadable) reporter = new MachineReporter(writeErr);
+  else if (!command.quiet && process.stderr.isTTY) reporter = new BarReporter(writeErr, process.stderr.columns ?? 80);
+  else reporter = new PlainReporter(writeErr);
+  for (const failure of plan.failures) reporter.failure(failure);
+  const summary = await runBatch(
+    plan.jobs,
+    {
+      engine: command.engine,
+      frameRate: command.frameRate,
+      generator: `lipsync-live ${version()}`,
+      format: command.format,
+      rig: command.rig,
+    },
+    command.jobs,
+    reporter,
+    process.stdout,
+  );
+  const failed = summary.failed + plan.failures.length;
+  reporter.finish(summary.succeeded, failed);
+  return failed > 0 ? EXIT_SOME_FAILED : EXIT_OK;
+}
+
+process.stdout.on('error', (error: NodeJS.ErrnoException) => {
+  // A closed pipe (`lipsync … | head`) is the reader's choice, not a failure worth a trace.
+  if (error.code === 'EPIPE') process.exit(EXIT_OK);
+  writeErr(`lipsync-live: cannot write to standard output (${error.code ?? error.message})\n`);
+  process.exit(EXIT_SOME_FAILED);
+});
+
+main(process.argv.slice(2)).then(
+  (code) => {
+    process.exitCode = code;
+  },
+  (error: unknown) => {
+    writeErr(`lipsync-live: internal error: ${(error as Error)?.message ?? String(error)}\n`);
+    process.exitCode = EXIT_SOME_FAILED;
+  },
+);

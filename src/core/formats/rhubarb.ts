@@ -1,0 +1,204 @@
+import type { LipWeights } from '../rules.js';
+import type { Exporter } from './exporter.js';
+import { frameWeights, type LipTrack } from './track.js';
+
+/**
+ * Rhubarb Lip Sync's mouth shapes: A–F are the basic six, G, H and X the extended ones.
+ * See https://github.com/DanielSWolf/rhubarb-lip-sync#mouth-shapes.
+ */
+export const MOUTH_SHAPES = ['A', 'B', 'C', 'D', 'E', 'F', 'G', 'H', 'X'] as const;
+/** One of {@link MOUTH_SHAPES}. */
+export type MouthShape = (typeof MOUTH_SHAPES)[number];
+
+/** One mouth cue: a shape held from `start` to `end` (seconds). */
+export interface MouthCue {
+  /** Start in seconds. */
+  start: number;
+  /** End in seconds (the next cue's start). */
+  end: number;
+  /** The mouth shape. */
+  value: MouthShape;
+}
+
+/**
+ * The thresholds of {@link shapeOf}, on weights in [0, 1], set on the weights the `paper` preset gives
+ * on speech: there kiss sits at 0.5–0.8 through most voiced speech (its rule rises as the 700–3000 Hz
+ * band falls), mouthOpen reaches 0.1–0.3 on open vowels, and lipsClosed passes 0.4 on strong
+ * fricatives. Opening is therefore tested before rounding. Tests pin each branch.
+ */
+export const SHAPE_THRESHOLDS = {
+  /** Below this on every weight the mouth is at rest: silence or a closure. */
+  rest: 0.1,
+  /** lipsClosed at or above this with mouthOpen below `closedJaw` is teeth on lip, G. */
+  teeth: 0.4,
+  /** mouthOpen below this counts as a closed jaw for G. */
+  closedJaw: 0.05,
+  /** mouthOpen at or above this is wide open, D. */
+  wide: 0.25,
+  /** mouthOpen at or above this is open, C (or H with frication). */
+  open: 0.15,
+  /** lipsClosed at or above this with an open (C-range) mouth is H. */
+  tongue: 0.3,
+  /** kiss at or above this is puckered, F. */
+  pucker: 0.7,
+  /** kiss at or above this is slightly rounded, E. */
+  round: 0.4,
+} as const;
+
+/**
+ * Options of the cue derivation.
+ */
+export interface MouthCueOptions {
+  /** Shortest cue in seconds; shorter runs merge into the cue before (or after, at the start). Default 0.05. */
+  minCueDuration?: number;
+  /** Longest rest inside speech, in seconds, drawn as closed lips A rather than idle X. Default 0.3. */
+  maxClosureDuration?: number;
+  /** Which extended shapes to use, a subset of `GHX` (as Rhubarb's `--extendedShapes`). Default `GHX`. */
+  extendedShapes?: string;
+}
+
+/**
+ * The shape of one frame, from its weights (thresholds in {@link SHAPE_THRESHOLDS}), first match wins:
+ *
+ * 1. every weight below `rest` → rest (resolved later to A or X by duration);
+ * 2. lipsClosed ≥ `teeth` and mouthOpen < `closedJaw` → G (strong frication, jaw closed: "f v", also "s");
+ * 3. lipsClosed above both other weights → B (clenched teeth: "s t k");
+ * 4. mouthOpen ≥ `wide` → D ("aa");
+ * 5. mouthOpen ≥ `open` → H when lipsClosed ≥ `tongue` (open and voiced with frication, the nearest the
+ *    three weights come to Rhubarb's "l"), else C ("eh");
+ * 6. kiss ≥ `pucker` → F ("oo", "w"); kiss ≥ `round` → E ("o", "er");
+ * 7. anything else → B (slightly open).
+ *
+ * @returns A shape letter, or `null` for rest.
+ */
+export function shapeOf(weights: Readonly<LipWeights>): Exclude<MouthShape, 'A' | 'X'> | null {
+  const { kiss, lipsClosed, mouthOpen } = weights;
+  const t = SHAPE_THRESHOLDS;
+  if (kiss < t.rest && lipsClosed < t.rest && mouthOpen < t.rest) return null;
+  if (lipsClosed >= t.teeth && mouthOpen < t.closedJaw) return 'G';
+  if (lipsClosed > kiss && lipsClosed > mouthOpen) return 'B';
+  if (mouthOpen >= t.wide) return 'D';
+  if (mouthOpen >= t.open) return lipsClosed >= t.tongue ? 'H' : 'C';
+  if (kiss >= t.pucker) return 'F';
+  if (kiss >= t.round) return 'E';
+  return 'B';
+}
+
+/** Rhubarb's fallbacks for a shape outside the chosen extended set: G → B, H → C, X → A. */
+const FALLBACK: Partial<Record<MouthShape, MouthShape>> = { G: 'B', H: 'C', X: 'A' };
+
+/**
+ * Derives Rhubarb-style mouth cues from a track: each output frame gets a shape by {@link shapeOf};
+ * rest frames become A (lips closed) when the rest lasts at most `maxClosureDuration` between two
+ * sounds, else X (idle); runs shorter than `minCueDuration` merge into the previous cue; shapes
+ * outside `extendedShapes` fall back as Rhubarb's do. The cues cover 0 … duration without gaps.
+ */
+export function mouthCues(track: LipTrack, options: MouthCueOptions = {}): MouthCue[] {
+  const minCue = options.minCueDuration ?? 0.05;
+  const maxClosure = options.maxClosureDuration ?? 0.3;
+  const extended = options.extendedShapes ?? 'GHX';
+  const { frameRate, duration } = track.metadata;
+  const weights: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+  const runs: MouthCue[] = [];
+  const pushRun = (value: MouthShape | 'rest', start: number, end: number): void => {
+    const last = runs[runs.length - 1];
+    if (last && last.value === value) last.end = end;
+    else runs.push({ start, end, value: value as MouthShape });
+  };
+  for (let k = 0; k < track.frameCount; k++) {
+    const start = k / frameRate;
+    const end = Math.min((k + 1) / frameRate, duration);
+    if (end <= start) break;
+    pushRun(shapeOf(frameWeights(track, k, weights)) ?? ('rest' as MouthShape), start, end);
+  }
+  for (let i = 0; i < runs.length; i++) {
+    const run = runs[i] as MouthCue;
+    if ((run.value as string) !== 'rest') continue;
+    const inside = i > 0 && i < runs.length - 1;
+    run.value = inside && run.end - run.start <= maxClosure ? 'A' : 'X';
+  }
+  const cues: MouthCue[] = [];
+  for (const run of runs) {
+    let value = run.value;
+    while (!extended.includes(value) && FALLBACK[value]) value = FALLBACK[value] as MouthShape;
+    const last = cues[cues.length - 1];
+    if (last && (last.value === value || run.end - run.start < minCue)) last.end = run.end;
+    else cues.push({ start: run.start, end: run.end, value });
+  }
+  if (cues.length > 1) {
+    const first = cues[0] as MouthCue;
+    const second = cues[1] as MouthCue;
+    if (first.end - first.start < minCue) {
+      second.start = first.start;
+      cues.shift();
+    }
+  }
+  return mergeEqual(cues);
+}
+
+function mergeEqual(cues: MouthCue[]): MouthCue[] {
+  const out: MouthCue[] = [];
+  for (const cue of cues) {
+    const last = out[out.length - 1];
+    if (last && last.value === cue.value) last.end = cue.end;
+    else out.push(cue);
+  }
+  return out;
+}
+
+function seconds2(value: number): string {
+  return value.toFixed(2);
+}
+
+/**
+ * Rounds cue boundaries to Rhubarb's 0.01 s and drops cues that rounding empties, so that the
+ * written cues stay contiguous and strictly increasing.
+ */
+function rounded(cues: readonly MouthCue[]): { start: string; end: string; value: MouthShape }[] {
+  const out: { start: string; end: string; value: MouthShape }[] = [];
+  for (const cue of cues) {
+    const start = seconds2(cue.start);
+    const end = seconds2(cue.end);
+    if (end === start) continue;
+    const last = out[out.length - 1];
+    if (last && last.value === cue.value) last.end = end;
+    else out.push({ start: last ? last.end : start, end, value: cue.value });
+  }
+  return out;
+}
+
+/**
+ * `rhubarb-json`: the JSON of Rhubarb Lip Sync's `--exportFormat json`, `{ "metadata": { "soundFile",
+ * "duration" }, "mouthCues": [{ "start", "end", "value" }, …] }`, times in seconds with 2 decimals.
+ * `soundFile` is the base name (Rhubarb writes an absolute path).
+ */
+export const rhubarbJsonExporter: Exporter = {
+  name: 'rhubarb-json',
+  extension: '.rhubarb.json',
+  description: "Rhubarb Lip Sync's JSON: mouthCues with shapes A–H and X",
+  *export(track) {
+    const cues = rounded(mouthCues(track));
+    const lines = cues.map((cue) => `    { "start": ${cue.start}, "end": ${cue.end}, "value": "${cue.value}" }`);
+    yield (
+      `{\n  "metadata": {\n    "soundFile": ${JSON.stringify(track.metadata.source)},\n` +
+      `    "duration": ${seconds2(track.metadata.duration)}\n  },\n  "mouthCues": [\n${lines.join(',\n')}\n  ]\n}\n`
+    );
+  },
+};
+
+/**
+ * `rhubarb-tsv`: Rhubarb Lip Sync's `--exportFormat tsv`: one line `start<TAB>shape` per cue, then a
+ * last line `end<TAB>X` at the end of the audio, times in seconds with 2 decimals.
+ */
+export const rhubarbTsvExporter: Exporter = {
+  name: 'rhubarb-tsv',
+  extension: '.rhubarb.tsv',
+  description: "Rhubarb Lip Sync's TSV: start time and shape per cue, X at the end",
+  *export(track) {
+    const cues = rounded(mouthCues(track));
+    let text = '';
+    for (const cue of cues) text += `${cue.start}\t${cue.value}\n`;
+    const end = cues.length > 0 ? (cues[cues.length - 1] as { end: string }).end : seconds2(track.metadata.duration);
+    yield text + `${end}\tX\n`;
+  },
+};

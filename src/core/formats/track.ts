@@ -1,0 +1,142 @@
+import type { LipWeights } from '../rules.js';
+
+/** Where a baked track came from and how it was made; every exporter writes what its format can hold. */
+export interface TrackMetadata {
+  /** The input's file name without its folders (no absolute paths leave the machine). */
+  readonly source: string;
+  /** Length of the decoded audio in seconds. */
+  readonly duration: number;
+  /** Sample rate of the decoded audio in Hz. */
+  readonly sampleRate: number;
+  /** Output frames per second, in Hz. */
+  readonly frameRate: number;
+  /** Engine preset name. */
+  readonly preset: string;
+  /** Engine parameters in force (sensitivity δ, smoothing τ, vocal-tract γ, fftSize, analysis frame rate in Hz, band edges in Hz). */
+  readonly params: Readonly<Record<string, number | readonly number[]>>;
+  /** Name and version of the program that wrote the file, e.g. `lipsync-live 0.1.0`. */
+  readonly generator: string;
+}
+
+/**
+ * A baked track: the three paper weights sampled at a fixed output frame rate.
+ * Frame `k` (k = 0 … frameCount − 1) is at time `k / frameRate` seconds.
+ */
+export interface LipTrack {
+  /** Provenance and parameters. */
+  readonly metadata: TrackMetadata;
+  /** Number of output frames. */
+  readonly frameCount: number;
+  /** Kiss weight per output frame, in [0, 1]. */
+  readonly kiss: Float32Array;
+  /** Lips-closed weight per output frame, in [0, 1]. */
+  readonly lipsClosed: Float32Array;
+  /** Mouth-open weight per output frame, in [0, 1]. */
+  readonly mouthOpen: Float32Array;
+}
+
+/** Time in seconds of output frame `index` of a track. */
+export function frameTime(track: LipTrack, index: number): number {
+  return index / track.metadata.frameRate;
+}
+
+/** Reads the weights of output frame `index` into `out` and returns it. */
+export function frameWeights(track: LipTrack, index: number, out: LipWeights): LipWeights {
+  out.kiss = track.kiss[index] as number;
+  out.lipsClosed = track.lipsClosed[index] as number;
+  out.mouthOpen = track.mouthOpen[index] as number;
+  return out;
+}
+
+/** Tolerance in seconds when comparing an analysis frame's time with an output frame's time. */
+const TIME_EPSILON = 1e-9;
+
+/**
+ * Resamples analysis frames (at the engine's own hop) onto a fixed output frame rate by
+ * sample-and-hold: output frame k at t_k = k / frameRate takes the weights of the latest
+ * analysis frame whose time (end of its analysed audio) is at or before t_k, and zeros (the
+ * rest pose) while no analysis frame has ended yet. Output frames run from t_0 = 0 to the last
+ * t_k ≤ duration. Memory: 12 bytes per output frame, so one hour at 60 frames/s is 2.6 MB.
+ *
+ * @example
+ * ```ts
+ * const builder = new TrackBuilder(30);
+ * engine.push(samples, (frame) => builder.add(frame));
+ * const track = builder.finish(metadata);
+ * ```
+ */
+export class TrackBuilder {
+  /** Output frames per second, in Hz. */
+  readonly frameRate: number;
+  private kiss = new Float32Array(1024);
+  private lipsClosed = new Float32Array(1024);
+  private mouthOpen = new Float32Array(1024);
+  private count = 0;
+  private held: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+
+  /** @param frameRate - Output frames per second in Hz, finite and > 0. */
+  constructor(frameRate: number) {
+    if (!Number.isFinite(frameRate) || frameRate <= 0)
+      throw new RangeError(`frameRate must be > 0 Hz (got ${frameRate})`);
+    this.frameRate = frameRate;
+  }
+
+  /** Output frames so far. */
+  get frameCount(): number {
+    return this.count;
+  }
+
+  /**
+   * Adds one analysis frame; frames must come in time order.
+   *
+   * @param frame - Its `time` (seconds, end of the analysed audio) and weights; copied, so the engine's reused frame is fine.
+   */
+  add(frame: Readonly<LipWeights> & { readonly time: number }): void {
+    this.emitUntil(frame.time, false);
+    this.held.kiss = frame.kiss;
+    this.held.lipsClosed = frame.lipsClosed;
+    this.held.mouthOpen = frame.mouthOpen;
+  }
+
+  /**
+   * Ends the track: emits the output frames up to the audio's duration and returns the track.
+   *
+   * @param metadata - The track's metadata; its `duration` (s) bounds the last frame and its `frameRate` must equal this builder's.
+   */
+  finish(metadata: TrackMetadata): LipTrack {
+    this.emitUntil(metadata.duration, true);
+    return {
+      metadata,
+      frameCount: this.count,
+      kiss: this.kiss.subarray(0, this.count),
+      lipsClosed: this.lipsClosed.subarray(0, this.count),
+      mouthOpen: this.mouthOpen.subarray(0, this.count),
+    };
+  }
+
+  private emitUntil(time: number, inclusive: boolean): void {
+    for (;;) {
+      const t = this.count / this.frameRate;
+      if (inclusive ? t > time + TIME_EPSILON : t >= time - TIME_EPSILON) return;
+      this.push();
+    }
+  }
+
+  private push(): void {
+    if (this.count === this.kiss.length) {
+      this.kiss = grow(this.kiss);
+      this.lipsClosed = grow(this.lipsClosed);
+      this.mouthOpen = grow(this.mouthOpen);
+    }
+    this.kiss[this.count] = this.held.kiss;
+    this.lipsClosed[this.count] = this.held.lipsClosed;
+    this.mouthOpen[this.count] = this.held.mouthOpen;
+    this.count++;
+  }
+}
+
+function grow(array: Float32Array): Float32Array<ArrayBuffer> {
+  const next = new Float32Array(array.length * 2);
+  next.set(array);
+  return next;
+}
