@@ -90,9 +90,7 @@ export function describeFsError(error: unknown): string {
 
 interface StreamingDecoder {
   ready: Promise<void>;
-  decode(
-    data: Uint8Array,
-  ):
+  decode(data: Uint8Array):
     | { channelData: Float32Array[]; samplesDecoded: number; sampleRate: number; errors: { message: string }[] }
     | Promise<{
         channelData: Float32Array[];
