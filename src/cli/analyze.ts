@@ -33,9 +33,9 @@ export async function analyzeFile(
   onProgress?: ByteProgress,
 ): Promise<AnalyzedFile> {
   let engine: LipSyncEngine | null = null;
-  const builder = new TrackBuilder(settings.frameRate);
+  let builder: TrackBuilder | null = null;
+  let onFrame: (frame: Parameters<TrackBuilder['add']>[0]) => void = () => undefined;
   let samplesSeen = 0;
-  const onFrame = builder.add.bind(builder);
   const result = await decodeFile(
     path,
     (samples, sampleRate) => {
@@ -44,6 +44,9 @@ export async function analyzeFile(
           throw new InputError(`sample rate ${sampleRate} Hz is outside ${MIN_SAMPLE_RATE}…${MAX_SAMPLE_RATE} Hz`);
         }
         engine = new LipSyncEngine(sampleRate, settings.engine);
+        const created = new TrackBuilder(settings.frameRate, 0.5 / sampleRate);
+        onFrame = (frame) => created.add(frame);
+        builder = created;
       }
       for (let i = 0; i < samples.length; i++) {
         if (!Number.isFinite(samples[i] as number)) {
@@ -58,9 +61,9 @@ export async function analyzeFile(
     },
     onProgress,
   );
-  if (result.samples === 0 || engine === null) throw new InputError('no audio samples in the file');
+  if (result.samples === 0 || engine === null || builder === null) throw new InputError('no audio samples in the file');
   const resolved = (engine as LipSyncEngine).options;
-  const track = builder.finish({
+  const track = (builder as TrackBuilder).finish({
     source: basename(path),
     duration: result.samples / result.sampleRate,
     sampleRate: result.sampleRate,

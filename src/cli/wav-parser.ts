@@ -228,7 +228,9 @@ export class WavParser {
         throw new WavFormatError(`truncated WAV: the file ends inside the 12-byte RIFF header (${this.bytesIn} bytes)`);
       case 'chunk-header':
         if (this.headerFill === 0) {
-          throw new WavFormatError(this.fmt ? 'WAV has no data chunk' : 'WAV has no fmt chunk and no data chunk');
+          throw new WavFormatError(
+            `truncated WAV: the file ends before the ${this.fmt ? 'data' : 'fmt'} chunk (${this.bytesIn} bytes)`,
+          );
         }
         throw new WavFormatError('truncated WAV: the file ends inside a chunk header');
       case 'fmt':

@@ -48,14 +48,13 @@ export function frameWeights(track: LipTrack, index: number, out: LipWeights): L
   return out;
 }
 
-/** Tolerance in seconds when comparing an analysis frame's time with an output frame's time. */
-const TIME_EPSILON = 1e-9;
-
 /**
  * Resamples analysis frames (at the engine's own hop) onto a fixed output frame rate by
  * sample-and-hold: output frame k at t_k = k / frameRate takes the weights of the latest
- * analysis frame whose time (end of its analysed audio) is at or before t_k, and zeros (the
- * rest pose) while no analysis frame has ended yet. Output frames run from t_0 = 0 to the last
+ * analysis frame whose time (end of its analysed audio) is at or before t_k + tolerance, and
+ * zeros (the rest pose) while no analysis frame has ended yet. The tolerance is half a sample
+ * period in the CLI: the engine rounds frame ends to whole samples, so at equal rates every
+ * analysis frame maps to its own output frame instead of lagging by one on every other frame. Output frames run from t_0 = 0 to the last
  * t_k ≤ duration. Memory: 12 bytes per output frame, so one hour at 60 frames/s is 2.6 MB.
  *
  * @example
@@ -74,11 +73,22 @@ export class TrackBuilder {
   private count = 0;
   private held: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
 
-  /** @param frameRate - Output frames per second in Hz, finite and > 0. */
-  constructor(frameRate: number) {
-    if (!Number.isFinite(frameRate) || frameRate <= 0)
+  private readonly tolerance: number;
+
+  /**
+   * @param frameRate - Output frames per second in Hz, finite and > 0.
+   * @param toleranceSeconds - How much later than t_k an analysis frame may end and still count for
+   *   frame k, in seconds, ≥ 0; default 1e-9 (float rounding only).
+   */
+  constructor(frameRate: number, toleranceSeconds = 1e-9) {
+    if (!Number.isFinite(frameRate) || frameRate <= 0) {
       throw new RangeError(`frameRate must be > 0 Hz (got ${frameRate})`);
+    }
+    if (!(toleranceSeconds >= 0 && toleranceSeconds < 1 / frameRate)) {
+      throw new RangeError(`toleranceSeconds must be in [0, 1/frameRate) (got ${toleranceSeconds})`);
+    }
     this.frameRate = frameRate;
+    this.tolerance = toleranceSeconds;
   }
 
   /** Output frames so far. */
@@ -117,7 +127,7 @@ export class TrackBuilder {
   private emitUntil(time: number, inclusive: boolean): void {
     for (;;) {
       const t = this.count / this.frameRate;
-      if (inclusive ? t > time + TIME_EPSILON : t >= time - TIME_EPSILON) return;
+      if (inclusive ? t > time + 1e-9 : t + this.tolerance >= time) return;
       this.push();
     }
   }
