@@ -1,0 +1,293 @@
+import { mkdirSync, readFileSync, readdirSync, writeFileSync, copyFileSync, existsSync } from 'node:fs';
+import { join } from 'node:path';
+import { describe, expect, it, vi } from 'vitest';
+import * as THREE from 'three';
+import { analyzeBuffer, PRESET_NAMES } from '../../src/core/index.js';
+import { FORMAT_NAMES } from '../../src/core/formats/index.js';
+import { RIGS, RIG_NAMES } from '../../src/core/rigs.js';
+import { readWav } from '../helpers/wav.js';
+import { buildWav, sine } from '../helpers/wav-builder.js';
+import { runCli, scratchDir } from '../helpers/cli.js';
+
+// Each case spawns the real command; a loaded 2-core machine makes that slow, never a hang (runCli kills at 60 s).
+vi.setConfig({ testTimeout: 180_000 });
+
+const fixture = (name: string): string => new URL(`../fixtures/${name}`, import.meta.url).pathname;
+const speech44 = fixture('speech-44100.wav');
+
+function noStackTrace(text: string): void {
+  expect(text).not.toMatch(/^\s+at /m);
+  expect(text).not.toMatch(/Error:/);
+}
+
+function correlation(a: number[], b: number[]): number {
+  const n = Math.min(a.length, b.length);
+  const mean = (x: number[]): number => x.slice(0, n).reduce((s, v) => s + v, 0) / n;
+  const ma = mean(a);
+  const mb = mean(b);
+  let ab = 0;
+  let aa = 0;
+  let bb = 0;
+  for (let i = 0; i < n; i++) {
+    ab += ((a[i] as number) - ma) * ((b[i] as number) - mb);
+    aa += ((a[i] as number) - ma) ** 2;
+    bb += ((b[i] as number) - mb) ** 2;
+  }
+  return ab / Math.sqrt(aa * bb);
+}
+
+describe('lipsync: help, version, usage errors', () => {
+  it('prints help listing every preset, format and rig, exit 0', () => {
+    const run = runCli(['--help']);
+    expect(run.status).toBe(0);
+    for (const name of [...PRESET_NAMES, ...FORMAT_NAMES, ...RIG_NAMES]) expect(run.stdout).toContain(name);
+    expect(run.stdout).toMatch(/Exit codes: 0/);
+  });
+
+  it('prints the package version', () => {
+    const manifest = JSON.parse(readFileSync(new URL('../../package.json', import.meta.url), 'utf8')) as {
+      version: string;
+    };
+    const run = runCli(['--version']);
+    expect(run.status).toBe(0);
+    expect(run.stdout.trim()).toBe(`lipsync-live ${manifest.version}`);
+  });
+
+  const usage: [string, string[], RegExp][] = [
+    ['no command', [], /no command given/],
+    ['an unknown command', ['bake', 'a.wav'], /unknown command "bake"/],
+    ['no input', ['analyze'], /at least one input/],
+    ['an unknown option', ['analyze', speech44, '--colour'], /Unknown option '--colour'/],
+    ['an unknown format', ['analyze', speech44, '-f', 'xml'], /--format must be one of csv, tsv/],
+    ['an unknown preset', ['analyze', speech44, '--preset', 'loud'], /--preset must be one of paper/],
+    ['an unknown rig', ['analyze', speech44, '--rig', 'maya'], /--rig must be one of paper, arkit, oculus, vrm/],
+    ['a frame rate of 0', ['analyze', speech44, '--frame-rate', '0'], /--frame-rate must be > 0/],
+    ['a non-numeric sensitivity', ['analyze', speech44, '--sensitivity', 'high'], /--sensitivity must be a number/],
+    [
+      'a smoothness out of range',
+      ['analyze', speech44, '--smoothness', '1.5'],
+      /--smoothness must be a number in \[0, 0.999\]/,
+    ],
+    [
+      'a vocal tract out of range',
+      ['analyze', speech44, '--vocal-tract', '3'],
+      /--vocal-tract must be a number in \[0.5, 2\]/,
+    ],
+    ['jobs 0', ['analyze', speech44, '--jobs', '0'], /--jobs must be a whole number/],
+    [
+      '-o and --out-dir together',
+      ['analyze', speech44, '-o', 'a', '--out-dir', 'b'],
+      /either -o\/--output or --out-dir/,
+    ],
+    ['-o with two inputs', ['analyze', speech44, speech44, '-o', 'x.json'], /-o\/--output takes a single input/],
+  ];
+  for (const [name, args, message] of usage) {
+    it(`exits 2 with one prefixed line for ${name}`, () => {
+      const run = runCli(args);
+      expect(run.status).toBe(2);
+      expect(run.stdout).toBe('');
+      expect(run.stderr.split('\n')[0]).toMatch(/^lipsync-live: /);
+      expect(run.stderr).toMatch(message);
+      noStackTrace(run.stderr);
+    });
+  }
+});
+
+describe('lipsync analyze: one input to stdout', () => {
+  it('writes json whose frames are the library engine frames (same samples, same weights)', () => {
+    const run = runCli(['analyze', speech44]);
+    expect(run.status).toBe(0);
+    expect(run.stderr).toBe('');
+    const parsed = JSON.parse(run.stdout);
+    const pcm = readWav(speech44);
+    const frames = analyzeBuffer(pcm.samples, pcm.sampleRate, { preset: 'paper' });
+    expect(parsed.metadata).toMatchObject({
+      source: 'speech-44100.wav',
+      sampleRate: 44100,
+      frameRate: 60,
+      preset: 'paper',
+    });
+    expect(parsed.metadata.duration).toBeCloseTo(pcm.samples.length / pcm.sampleRate, 9);
+    expect(parsed.frames).toHaveLength(Math.floor((pcm.samples.length / pcm.sampleRate) * 60) + 1);
+    expect(parsed.frames[0]).toEqual([0, 0, 0, 0]);
+    frames.forEach((frame, i) => {
+      const row = parsed.frames[i + 1] as number[];
+      expect(row[0]).toBeCloseTo((i + 1) / 60, 4);
+      expect(row[1]).toBeCloseTo(frame.kiss, 4);
+      expect(row[2]).toBeCloseTo(frame.lipsClosed, 4);
+      expect(row[3]).toBeCloseTo(frame.mouthOpen, 4);
+    });
+  });
+
+  it('writes every format; each parses as its format says', () => {
+    for (const format of FORMAT_NAMES) {
+      const run = runCli(['analyze', speech44, '--format', format, '--frame-rate', '30']);
+      expect(run.status, format).toBe(0);
+      if (format === 'csv') expect(run.stdout.split('\n')[0]).toBe('time,kiss,lipsClosed,mouthOpen');
+      if (format === 'tsv') expect(run.stdout.split('\n')[1]).toMatch(/^0\.0000\t0\.0000\t0\.0000\t0\.0000$/);
+      if (format === 'json') expect(JSON.parse(run.stdout).metadata.frameRate).toBe(30);
+      if (format === 'rhubarb-json') expect(JSON.parse(run.stdout).mouthCues.length).toBeGreaterThan(5);
+      if (format === 'rhubarb-tsv') expect(run.stdout.trim().split('\n').pop()).toMatch(/^4\.40\tX$/);
+      if (format === 'three-clip') expect(THREE.AnimationClip.parse(JSON.parse(run.stdout)).tracks).toHaveLength(3);
+      expect(run.stdout).not.toMatch(/NaN|Infinity/);
+    }
+  });
+
+  it('names the channels of the chosen rig', () => {
+    for (const rig of RIG_NAMES) {
+      const run = runCli(['analyze', speech44, '--format', 'csv', '--rig', rig]);
+      expect(run.stdout.split('\n')[0]).toBe(['time', ...Object.keys(RIGS[rig])].join(','));
+    }
+  });
+
+  it('applies the analysis options and records them in the metadata', () => {
+    const base = JSON.parse(runCli(['analyze', speech44]).stdout);
+    const tuned = JSON.parse(
+      runCli([
+        'analyze',
+        speech44,
+        '--preset',
+        'paper-male',
+        '--sensitivity',
+        '1',
+        '--smoothness',
+        '0.3',
+        '--vocal-tract',
+        '0.9',
+      ]).stdout,
+    );
+    expect(tuned.metadata.preset).toBe('paper-male');
+    expect(tuned.metadata.params).toMatchObject({
+      sensitivity: 1,
+      smoothing: 0.3,
+      vocalTract: 0.9,
+      analysisFrameRate: 60,
+    });
+    expect(tuned.frames).toHaveLength(base.frames.length);
+    expect(JSON.stringify(tuned.frames)).not.toBe(JSON.stringify(base.frames));
+  });
+
+  it('reads 8/24-bit, float and multichannel WAVs at unusual rates', () => {
+    const tone = sine(11025, 1, 300, 0.4);
+    const dir = scratchDir();
+    const variants: [string, Buffer][] = [
+      ['u8.wav', buildWav({ bits: 8, sampleRate: 11025, channels: [tone] })],
+      ['s24-stereo.wav', buildWav({ bits: 24, sampleRate: 11025, channels: [tone, tone] })],
+      [
+        'f64-ext-6ch.wav',
+        buildWav({ encoding: 'float', bits: 64, sampleRate: 11025, extensible: true, channels: Array(6).fill(tone) }),
+      ],
+    ];
+    const results = variants.map(([name, bytes]) => {
+      writeFileSync(join(dir, name), bytes);
+      const run = runCli(['analyze', join(dir, name), '-f', 'csv']);
+      expect(run.status, name).toBe(0);
+      return run.stdout
+        .trim()
+        .split('\n')
+        .slice(1)
+        .map((line) => Number(line.split(',')[3]));
+    });
+    for (const series of results.slice(1)) expect(correlation(series, results[0] as number[])).toBeGreaterThan(0.99);
+  });
+});
+
+describe('lipsync analyze: compressed inputs', () => {
+  const reference = JSON.parse(runCli(['analyze', fixture('cli/speech.flac')]).stdout) as { frames: number[][] };
+  const wavMouth = reference.frames.map((row) => row[3] as number);
+  for (const [name, minCorrelation] of [
+    ['speech.flac', 0.999],
+    ['speech.ogg', 0.8],
+    ['speech.mp3', 0.5],
+    ['speech.opus', 0.5],
+  ] as const) {
+    it(`decodes ${name} offline and tracks the same speech`, () => {
+      const run = runCli(['analyze', fixture(`cli/${name}`)]);
+      expect(run.status).toBe(0);
+      const parsed = JSON.parse(run.stdout);
+      expect(parsed.metadata.duration).toBeGreaterThan(1.4);
+      expect(parsed.metadata.duration).toBeLessThan(1.7);
+      const mouth = (parsed.frames as number[][]).map((row) => row[3] as number);
+      expect(correlation(mouth, wavMouth)).toBeGreaterThan(minCorrelation);
+    });
+  }
+});
+
+describe('lipsync analyze: batches', () => {
+  function tree(): string {
+    const dir = scratchDir();
+    mkdirSync(join(dir, 'in', 'scene1', 'takes'), { recursive: true });
+    copyFileSync(fixture('speech-22050.wav'), join(dir, 'in', 'scene1', 'a.wav'));
+    copyFileSync(fixture('cli/speech.ogg'), join(dir, 'in', 'scene1', 'takes', 'b.ogg'));
+    copyFileSync(fixture('cli/speech.flac'), join(dir, 'in', 'c.flac'));
+    writeFileSync(join(dir, 'in', 'notes.txt'), 'not audio');
+    return dir;
+  }
+
+  it('recurses folders, mirrors them under --out-dir, runs on worker threads, exit 0', () => {
+    const dir = tree();
+    const run = runCli(['analyze', join(dir, 'in'), '--out-dir', join(dir, 'out'), '--jobs', '2', '-f', 'csv']);
+    expect(run.stderr).toBe('');
+    expect(run.status).toBe(0);
+    expect(run.stdout).toBe('');
+    for (const out of ['scene1/a.csv', 'scene1/takes/b.csv', 'c.csv']) {
+      expect(readFileSync(join(dir, 'out', out), 'utf8').split('\n')[0]).toBe('time,kiss,lipsClosed,mouthOpen');
+    }
+    expect(readdirSync(join(dir, 'out'), { recursive: true }).some((name) => String(name).endsWith('.tmp'))).toBe(
+      false,
+    );
+  });
+
+  it('gives the same bytes on one thread and on two', () => {
+    const dir = tree();
+    runCli(['analyze', join(dir, 'in'), '--out-dir', join(dir, 'one'), '--jobs', '1']);
+    runCli(['analyze', join(dir, 'in'), '--out-dir', join(dir, 'two'), '--jobs', '2']);
+    for (const out of ['scene1/a.json', 'scene1/takes/b.json', 'c.json']) {
+      expect(readFileSync(join(dir, 'two', out), 'utf8')).toBe(readFileSync(join(dir, 'one', out), 'utf8'));
+    }
+  });
+
+  it('writes beside each input when there are several and no --out-dir', () => {
+    const dir = tree();
+    const run = runCli(['analyze', join(dir, 'in', 'c.flac'), join(dir, 'in', 'scene1', 'a.wav'), '-f', 'rhubarb-tsv']);
+    expect(run.status).toBe(0);
+    expect(existsSync(join(dir, 'in', 'c.rhubarb.tsv'))).toBe(true);
+    expect(existsSync(join(dir, 'in', 'scene1', 'a.rhubarb.tsv'))).toBe(true);
+  });
+
+  it('writes one file with -o', () => {
+    const dir = scratchDir();
+    const run = runCli(['analyze', speech44, '-o', join(dir, 'sub', 'track.tsv'), '-f', 'tsv']);
+    expect(run.status).toBe(0);
+    expect(run.stdout).toBe('');
+    expect(readFileSync(join(dir, 'sub', 'track.tsv'), 'utf8')).toMatch(/^time\tkiss/);
+  });
+
+  it('reports JSON lines on stderr with --machine-readable', () => {
+    const dir = tree();
+    const run = runCli([
+      'analyze',
+      join(dir, 'in'),
+      '--out-dir',
+      join(dir, 'out'),
+      '--machine-readable',
+      '--jobs',
+      '2',
+    ]);
+    expect(run.status).toBe(0);
+    const events = run.stderr
+      .trim()
+      .split('\n')
+      .map((line) => JSON.parse(line) as { type: string; [key: string]: unknown });
+    expect(events[0]).toEqual({ type: 'start', files: 3, threads: 2 });
+    expect(events.filter((event) => event.type === 'success')).toHaveLength(3);
+    expect(events.some((event) => event.type === 'progress')).toBe(true);
+    expect(events[events.length - 1]).toEqual({ type: 'done', succeeded: 3, failed: 0 });
+  });
+
+  it('prints nothing on a non-TTY stderr when all is well, and nothing with --quiet', () => {
+    const dir = tree();
+    expect(runCli(['analyze', join(dir, 'in'), '--out-dir', join(dir, 'a')]).stderr).toBe('');
+    expect(runCli(['analyze', join(dir, 'in'), '--out-dir', join(dir, 'b'), '--quiet']).stderr).toBe('');
+  });
+});
