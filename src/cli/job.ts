@@ -67,7 +67,14 @@ async function writeChunks(stream: Writable, chunks: Iterable<string>): Promise<
  */
 export async function writeAtomically(path: string, chunks: Iterable<string>): Promise<void> {
   const folder = dirname(path);
-  await mkdir(folder, { recursive: true });
+  try {
+    await mkdir(folder, { recursive: true });
+  } catch (error) {
+    // mkdir -p over a file reports EEXIST: the same problem as ENOTDIR, said the same way.
+    if ((error as { code?: string }).code === 'EEXIST')
+      throw Object.assign(new Error('not a folder'), { code: 'ENOTDIR' });
+    throw error;
+  }
   const temporary = join(folder, `.${basename(path)}.${process.pid}-${randomBytes(4).toString('hex')}.tmp`);
   const stream = createWriteStream(temporary, { flags: 'wx' });
   try {
