@@ -8,6 +8,7 @@ import { execFileSync, spawnSync } from 'node:child_process';
 import { closeSync, copyFileSync, mkdirSync, openSync, readFileSync, rmSync, writeSync } from 'node:fs';
 import { availableParallelism, loadavg } from 'node:os';
 import { join } from 'node:path';
+import { Buffer } from 'node:buffer';
 import { fileURLToPath } from 'node:url';
 import { WavFormatError, WavParser } from '../dist/cli/wav-parser.js';
 import { fuzzWavParser } from './wav-fuzz.mjs';
