@@ -61,7 +61,7 @@ async function main(argv: readonly string[]): Promise<number> {
   }
   let reporter: Reporter;
   if (command.machineReadable) reporter = new MachineReporter(writeErr);
-  else if (!command.quiet && process.stderr.isTTY) reporter = new BarReporter(writeErr, process.stderr.columns ?? 80);
+  else if (!command.quiet && process.stderr.isTTY) reporter = new BarReporter(writeErr, process.stderr.columns || 80);
   else reporter = new PlainReporter(writeErr);
   for (const failure of plan.failures) reporter.failure(failure);
   const summary = await runBatch(

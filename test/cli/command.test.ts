@@ -1,3 +1,4 @@
+import { spawnSync } from 'node:child_process';
 import { mkdirSync, readFileSync, readdirSync, writeFileSync, copyFileSync, existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it, vi } from 'vitest';
@@ -7,7 +8,7 @@ import { FORMAT_NAMES } from '../../src/core/formats/index.js';
 import { RIGS, RIG_NAMES } from '../../src/core/rigs.js';
 import { readWav } from '../helpers/wav.js';
 import { buildWav, sine } from '../helpers/wav-builder.js';
-import { runCli, scratchDir } from '../helpers/cli.js';
+import { CLI, runCli, scratchDir } from '../helpers/cli.js';
 
 // Each case spawns the real command; a loaded 2-core machine makes that slow, never a hang (runCli kills at 60 s).
 vi.setConfig({ testTimeout: 180_000 });
@@ -290,4 +291,23 @@ describe('lipsync analyze: batches', () => {
     expect(runCli(['analyze', join(dir, 'in'), '--out-dir', join(dir, 'a')]).stderr).toBe('');
     expect(runCli(['analyze', join(dir, 'in'), '--out-dir', join(dir, 'b'), '--quiet']).stderr).toBe('');
   });
+});
+
+describe('lipsync analyze: progress bar on a terminal', () => {
+  const hasScript = spawnSync('script', ['--version']).status === 0;
+  it.runIf(hasScript)(
+    'draws a bar on a TTY stderr and ends with a summary line (util-linux script gives the pty)',
+    () => {
+      const dir = scratchDir();
+      mkdirSync(join(dir, 'in'));
+      copyFileSync(fixture('speech-22050.wav'), join(dir, 'in', 'a.wav'));
+      copyFileSync(fixture('cli/speech.flac'), join(dir, 'in', 'b.flac'));
+      const command = `${JSON.stringify(process.execPath)} ${JSON.stringify(CLI)} analyze ${JSON.stringify(join(dir, 'in'))} --out-dir ${JSON.stringify(join(dir, 'out'))}`;
+      const run = spawnSync('script', ['-qec', command, '/dev/null'], { encoding: 'utf8', timeout: 60_000 });
+      expect(run.status).toBe(0);
+      expect(run.stdout).toContain('\r\u001b[2K');
+    expect(run.stdout).toMatch(/\[#+-*\]\s+\d+%\s+\d\/2 files/);
+      expect(run.stdout).toMatch(/lipsync-live: 2 done, 0 failed/);
+    },
+  );
 });
