@@ -1,6 +1,6 @@
 import { randomBytes } from 'node:crypto';
 import { createWriteStream } from 'node:fs';
-import { mkdir, rename, unlink } from 'node:fs/promises';
+import { mkdir, rename, stat, unlink } from 'node:fs/promises';
 import { basename, dirname, join } from 'node:path';
 import type { Writable } from 'node:stream';
 import { EXPORTERS, type FormatName } from '../core/formats/index.js';
@@ -63,9 +63,17 @@ async function writeChunks(stream: Writable, chunks: Iterable<string>): Promise<
 
 /**
  * Writes the chunks to a temporary file beside `path` and renames it into place only when every
- * byte is written, so a failure never leaves a partial output under the real name.
+ * byte is written, so a failure never leaves a partial output under the real name. An existing
+ * path that is not a regular file (a device such as `/dev/null`, a FIFO) is written in place.
  */
 export async function writeAtomically(path: string, chunks: Iterable<string>): Promise<void> {
+  const existing = await stat(path).catch(() => null);
+  if (existing !== null && existing.isDirectory()) throw Object.assign(new Error('is a folder'), { code: 'EISDIR' });
+  if (existing !== null && !existing.isFile()) {
+    // A device or a pipe (`-o /dev/null`, a FIFO) is written in place: renaming over it would replace it.
+    await writeInPlace(path, chunks);
+    return;
+  }
   const folder = dirname(path);
   try {
     await mkdir(folder, { recursive: true });
@@ -92,6 +100,23 @@ export async function writeAtomically(path: string, chunks: Iterable<string>): P
     stream.destroy();
     await unlink(temporary).catch(() => undefined);
     throw error;
+  }
+}
+
+async function writeInPlace(path: string, chunks: Iterable<string>): Promise<void> {
+  const stream = createWriteStream(path, { flags: 'w' });
+  try {
+    await new Promise<void>((resolve, reject) => {
+      stream.once('open', () => resolve());
+      stream.once('error', reject);
+    });
+    await writeChunks(stream, chunks);
+    await new Promise<void>((resolve, reject) => {
+      stream.once('error', reject);
+      stream.end(() => resolve());
+    });
+  } finally {
+    stream.destroy();
   }
 }
 

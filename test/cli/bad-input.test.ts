@@ -1,4 +1,5 @@
-import { copyFileSync, mkdirSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { copyFileSync, createReadStream, mkdirSync, readdirSync, rmSync, statSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it, vi } from 'vitest';
 import { buildWav, sine } from '../helpers/wav-builder.js';
@@ -151,5 +152,24 @@ describe('bad input: one clear line, non-zero exit, no partial output', () => {
     ]);
     expect(events[events.length - 1]).toEqual({ type: 'done', succeeded: 2, failed: 1 });
     expect(filesUnder(join(dir, 'out'))).toEqual(['a-long.json', 'c.json']);
+  });
+});
+
+describe('outputs that are not regular files', () => {
+  it('writes into a FIFO in place instead of renaming over it', async () => {
+    const dir = scratchDir();
+    const fifo = join(dir, 'pipe');
+    execFileSync('mkfifo', [fifo]);
+    const received = new Promise<string>((resolve, reject) => {
+      let text = '';
+      createReadStream(fifo, { encoding: 'utf8' })
+        .on('data', (chunk) => (text += chunk))
+        .on('end', () => resolve(text))
+        .on('error', reject);
+    });
+    const run = await runCliStreaming(['analyze', speech, '-o', fifo, '-f', 'csv'], () => undefined);
+    expect(run.status).toBe(0);
+    expect((await received).split('\n')[0]).toBe('time,kiss,lipsClosed,mouthOpen');
+    expect(statSync(fifo).isFIFO()).toBe(true);
   });
 });

@@ -306,7 +306,7 @@ describe('lipsync analyze: progress bar on a terminal', () => {
       const run = spawnSync('script', ['-qec', command, '/dev/null'], { encoding: 'utf8', timeout: 60_000 });
       expect(run.status).toBe(0);
       expect(run.stdout).toContain('\r\u001b[2K');
-    expect(run.stdout).toMatch(/\[#+-*\]\s+\d+%\s+\d\/2 files/);
+      expect(run.stdout).toMatch(/\[#+-*\]\s+\d+%\s+\d\/2 files/);
       expect(run.stdout).toMatch(/lipsync-live: 2 done, 0 failed/);
     },
   );
