@@ -1,7 +1,7 @@
 // Benchmark of the `lipsync` command (run with `npm run bench:cli`, which builds first):
 // - throughput as × real time, WAV → JSON, on a 10-minute generated speech file: one thread, and a
 //   batch of four such files on --jobs 1 vs --jobs 2;
-// - peak memory (max RSS) for a 60-minute WAV vs a 1-minute one;
+// - peak memory (max RSS) for a 60-minute WAV vs a 1-minute one, and the same for FLAC;
 // - the WAV parser fuzz at 10^5 mutated files.
 // Every figure is measured in this run; the machine is shared, so read ratios, not absolutes.
 import { execFileSync, spawnSync } from 'node:child_process';
@@ -137,6 +137,21 @@ console.log(
   `  peak RSS, 60-min WAV (${((3600 * SAMPLE_RATE * 2) / 1e6).toFixed(0)} MB file):           ${rss60.rssMb.toFixed(1)} MB`,
 );
 console.log(`  peak RSS ratio 60-min / 1-min:               ${(rss60.rssMb / rss1.rssMb).toFixed(2)}x (file is 60x)`);
+
+// Compressed input streams through the WebAssembly decoders with the same fixed read buffer.
+const oneMinuteFlac = join(work, 'speech-1min.flac');
+const sixtyMinutesFlac = join(work, 'speech-60min.flac');
+execFileSync('sox', [oneMinute, oneMinuteFlac]);
+execFileSync('sox', [sixtyMinutes, sixtyMinutesFlac]);
+const flac1 = best(1, () => run(['analyze', oneMinuteFlac, '-o', join(work, 'one-flac.json'), '--jobs', '1']));
+const flac60 = best(1, () => run(['analyze', sixtyMinutesFlac, '-o', join(work, 'sixty-flac.json'), '--jobs', '1']));
+console.log(`  peak RSS, 1-min FLAC:                        ${flac1.rssMb.toFixed(1)} MB`);
+console.log(`  peak RSS, 60-min FLAC:                       ${flac60.rssMb.toFixed(1)} MB`);
+console.log(`  peak RSS ratio 60-min / 1-min FLAC:          ${(flac60.rssMb / flac1.rssMb).toFixed(2)}x`);
+console.log(
+  `  60-min FLAC -> JSON, 1 thread:               ${flac60.seconds.toFixed(1)} s = ${(3600 / flac60.seconds).toFixed(0)}x real time` +
+    ` (${(3600 / flac60.cpuSeconds).toFixed(0)}x per CPU second)`,
+);
 
 const fuzzStart = process.hrtime.bigint();
 const fuzz = fuzzWavParser(WavParser, WavFormatError, 100_000, 42);
