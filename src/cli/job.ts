@@ -62,6 +62,14 @@ async function writeChunks(stream: Writable, chunks: Iterable<string>): Promise<
 }
 
 /**
+ * The start of the name of every temporary file this process (any of its threads) writes for `path`,
+ * so that an interrupted run can find and remove its own temporaries and nobody else's.
+ */
+export function temporaryPrefix(path: string): string {
+  return `.${basename(path)}.${process.pid}-`;
+}
+
+/**
  * Writes the chunks to a temporary file beside `path` and renames it into place only when every
  * byte is written, so a failure never leaves a partial output under the real name. An existing
  * path that is not a regular file (a device such as `/dev/null`, a FIFO) is written in place.
@@ -83,7 +91,7 @@ export async function writeAtomically(path: string, chunks: Iterable<string>): P
       throw Object.assign(new Error('not a folder'), { code: 'ENOTDIR' });
     throw error;
   }
-  const temporary = join(folder, `.${basename(path)}.${process.pid}-${randomBytes(4).toString('hex')}.tmp`);
+  const temporary = join(folder, `${temporaryPrefix(path)}${randomBytes(4).toString('hex')}.tmp`);
   const stream = createWriteStream(temporary, { flags: 'wx' });
   try {
     await new Promise<void>((resolve, reject) => {

@@ -3,11 +3,13 @@
  * The `lipsync` command: bakes lip-sync tracks from audio files. Data goes to stdout (or files),
  * diagnostics and progress to stderr. Exit codes: 0 all inputs done, 1 some failed, 2 usage error.
  */
-import { readFileSync } from 'node:fs';
+import { readFileSync, readdirSync, unlinkSync } from 'node:fs';
+import { dirname, join } from 'node:path';
 import { availableParallelism } from 'node:os';
 import { EXPORTERS } from '../core/formats/index.js';
 import { UsageError, helpText, parseCommandLine } from './args.js';
 import { runBatch } from './batch.js';
+import { temporaryPrefix, type Job } from './job.js';
 import { planJobs } from './inputs.js';
 import { BarReporter, MachineReporter, PlainReporter, type Reporter } from './progress.js';
 
@@ -28,6 +30,48 @@ function version(): string {
 const writeErr = (text: string): void => {
   process.stderr.write(text);
 };
+
+/** Removes the temporary files this process was writing for the jobs' outputs (any thread). */
+function removeTemporaries(jobs: readonly Job[]): void {
+  const folders = new Map<string, Set<string>>();
+  for (const job of jobs) {
+    if (job.output === null) continue;
+    const prefixes = folders.get(dirname(job.output)) ?? new Set<string>();
+    prefixes.add(temporaryPrefix(job.output));
+    folders.set(dirname(job.output), prefixes);
+  }
+  for (const [folder, prefixes] of folders) {
+    let names: string[];
+    try {
+      names = readdirSync(folder);
+    } catch {
+      continue;
+    }
+    for (const name of names) {
+      if (!name.endsWith('.tmp') || ![...prefixes].some((prefix) => name.startsWith(prefix))) continue;
+      try {
+        unlinkSync(join(folder, name));
+      } catch {
+        // Already renamed or removed by the thread that wrote it.
+      }
+    }
+  }
+}
+
+/** On Ctrl-C or SIGTERM: no partial output stays behind; exit 128 + the signal number. */
+function exitCleanlyOnSignals(jobs: readonly Job[]): void {
+  const signals: [NodeJS.Signals, number][] = [
+    ['SIGINT', 130],
+    ['SIGTERM', 143],
+  ];
+  for (const [signal, code] of signals) {
+    process.once(signal, () => {
+      removeTemporaries(jobs);
+      writeErr(`\nlipsync-live: interrupted (${signal}); unfinished outputs were not written\n`);
+      process.exit(code);
+    });
+  }
+}
 
 async function main(argv: readonly string[]): Promise<number> {
   const cores = availableParallelism();
@@ -63,6 +107,7 @@ async function main(argv: readonly string[]): Promise<number> {
   if (command.machineReadable) reporter = new MachineReporter(writeErr);
   else if (!command.quiet && process.stderr.isTTY) reporter = new BarReporter(writeErr, process.stderr.columns || 80);
   else reporter = new PlainReporter(writeErr);
+  exitCleanlyOnSignals(plan.jobs);
   for (const failure of plan.failures) reporter.failure(failure);
   const summary = await runBatch(
     plan.jobs,

@@ -1,5 +1,14 @@
 import { execFileSync } from 'node:child_process';
-import { copyFileSync, createReadStream, mkdirSync, readdirSync, rmSync, statSync, writeFileSync } from 'node:fs';
+import {
+  copyFileSync,
+  createReadStream,
+  mkdirSync,
+  readFileSync,
+  readdirSync,
+  rmSync,
+  statSync,
+  writeFileSync,
+} from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it, vi } from 'vitest';
 import { buildWav, sine } from '../helpers/wav-builder.js';
@@ -171,5 +180,39 @@ describe('outputs that are not regular files', () => {
     expect(run.status).toBe(0);
     expect((await received).split('\n')[0]).toBe('time,kiss,lipsClosed,mouthOpen');
     expect(statSync(fifo).isFIFO()).toBe(true);
+  });
+});
+
+describe('interruption', () => {
+  it('exits 130 on SIGINT, promptly, leaving no temporary or partial output', async () => {
+    const dir = scratchDir();
+    mkdirSync(join(dir, 'in'));
+    const long = new Float64Array(16000 * 300);
+    for (let i = 0; i < long.length; i++) long[i] = 0.3 * Math.sin(i / 7) * Math.sin(i / 3000);
+    const bytes = buildWav({ sampleRate: 16000, channels: [long] });
+    for (const name of ['a.wav', 'b.wav', 'c.wav']) writeFileSync(join(dir, 'in', name), bytes);
+    let signalled = false;
+    const run = await runCliStreaming(
+      ['analyze', join(dir, 'in'), '--out-dir', join(dir, 'out'), '--jobs', '2', '--machine-readable'],
+      (line, child) => {
+        if (!signalled && (JSON.parse(line) as { type: string }).type === 'progress') {
+          signalled = true;
+          child.kill('SIGINT');
+        }
+      },
+    );
+    expect(run.status).toBe(130);
+    expect(run.stderr).toMatch(/lipsync-live: interrupted \(SIGINT\)/);
+    expect(run.stderr).not.toMatch(/^\s+at /m);
+    let written: string[] = [];
+    try {
+      written = filesUnder(join(dir, 'out'));
+    } catch {
+      written = [];
+    }
+    for (const name of written) {
+      expect(name.endsWith('.tmp')).toBe(false);
+      expect(() => JSON.parse(readFileSync(join(dir, 'out', name), 'utf8'))).not.toThrow();
+    }
   });
 });

@@ -1,4 +1,4 @@
-import { spawn, spawnSync } from 'node:child_process';
+import { spawn, spawnSync, type ChildProcess } from 'node:child_process';
 import { existsSync, mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
@@ -37,9 +37,12 @@ export function runCli(args: string[], options: { cwd?: string; input?: string }
 
 /**
  * Runs the command and calls `onStderrLine` for each stderr line as it arrives (for tests that act
- * during a batch, e.g. delete a file once the batch has started).
+ * during a batch, e.g. delete a file or send a signal once the batch has started).
  */
-export function runCliStreaming(args: string[], onStderrLine: (line: string) => void): Promise<CliRun> {
+export function runCliStreaming(
+  args: string[],
+  onStderrLine: (line: string, child: ChildProcess) => void,
+): Promise<CliRun> {
   assertBuilt();
   return new Promise((resolve, reject) => {
     const child = spawn(process.execPath, [CLI, ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
@@ -53,7 +56,7 @@ export function runCliStreaming(args: string[], onStderrLine: (line: string) => 
       pending += chunk;
       let newline;
       while ((newline = pending.indexOf('\n')) >= 0) {
-        onStderrLine(pending.slice(0, newline));
+        onStderrLine(pending.slice(0, newline), child);
         pending = pending.slice(newline + 1);
       }
     });
