@@ -1,5 +1,5 @@
 import { open, type FileHandle } from 'node:fs/promises';
-import { WavFormatError, WavParser } from './wav-parser.js';
+import { WavFormatError, WavParser, type WavFormat } from './wav-parser.js';
 
 /** An input that cannot be decoded; the message names the problem, the CLI adds the prefix and the file. */
 export class InputError extends Error {
@@ -173,15 +173,10 @@ export async function decodeFile(path: string, sink: AudioSink, onProgress?: Byt
     let bytesRead = 0;
     if (format === 'wav') {
       const parser = new WavParser();
-      let sampleRate = 0;
-      const forward = (samples: Float32Array): void => sink(samples, sampleRate);
       try {
         while (block.length > 0) {
           bytesRead += block.length;
-          parser.push(block, (samples) => {
-            sampleRate = (parser.format as { sampleRate: number }).sampleRate;
-            forward(samples);
-          });
+          parser.push(block, (samples) => sink(samples, (parser.format as WavFormat).sampleRate));
           onProgress?.(bytesRead, total);
           if (parser.finished) break;
           block = await read();
