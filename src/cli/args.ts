@@ -28,6 +28,8 @@ export interface AnalyzeCommand {
   readonly rig: RigName;
   /** Engine options from `--preset`, `--sensitivity`, `--smoothness`, `--vocal-tract`. */
   readonly engine: LipSyncOptions;
+  /** `--extended-shapes`: Rhubarb's extended shapes to use, a subset of `GHX`; default `GHX`. */
+  readonly extendedShapes: string;
   /** `--frame-rate`: output frames per second in Hz; default 60. */
   readonly frameRate: number;
   /** `--jobs`: worker threads; default the number of cores. */
@@ -60,6 +62,7 @@ Output
   -f, --format NAME       ${FORMAT_NAMES.join(' | ')} (default json)
       --rig NAME          channel names: ${RIG_NAMES.join(' | ')} (default paper)
       --frame-rate HZ     output frames per second, > 0 and ≤ ${MAX_FRAME_RATE} (default ${DEFAULT_FRAME_RATE})
+      --extended-shapes S Rhubarb formats: which of G H X to use, e.g. "" for A–F only (default GHX)
 
 Analysis (defaults come from the preset)
       --preset NAME       ${PRESET_NAMES.join(' | ')} (default ${DEFAULT_PRESET})
@@ -114,6 +117,7 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
         format: { type: 'string', short: 'f' },
         rig: { type: 'string' },
         'frame-rate': { type: 'string' },
+        'extended-shapes': { type: 'string' },
         preset: { type: 'string' },
         sensitivity: { type: 'string' },
         smoothness: { type: 'string' },
@@ -141,6 +145,10 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
   const frameRate = number('frame-rate', values['frame-rate']) ?? DEFAULT_FRAME_RATE;
   if (!(frameRate > 0 && frameRate <= MAX_FRAME_RATE)) {
     throw new UsageError(`--frame-rate must be > 0 and ≤ ${MAX_FRAME_RATE} frames per second (got ${frameRate})`);
+  }
+  const extendedShapes = values['extended-shapes'] ?? 'GHX';
+  if (!/^[GHX]*$/.test(extendedShapes) || new Set(extendedShapes).size !== extendedShapes.length) {
+    throw new UsageError(`--extended-shapes must be letters from GHX, each at most once (got "${extendedShapes}")`);
   }
   const jobs = number('jobs', values.jobs) ?? defaultJobs;
   if (!Number.isInteger(jobs) || jobs < 1)
@@ -173,6 +181,7 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
     rig: oneOf<RigName>('rig', values.rig, RIG_NAMES, 'paper'),
     engine,
     frameRate,
+    extendedShapes,
     jobs,
     machineReadable: values['machine-readable'] === true,
     quiet: values.quiet === true,

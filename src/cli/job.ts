@@ -14,6 +14,8 @@ export interface JobSettings extends AnalyzeSettings {
   readonly format: FormatName;
   /** Rig whose channels are written. */
   readonly rig: RigName;
+  /** Extended Rhubarb shapes to use, a subset of `GHX` (the Rhubarb formats only). */
+  readonly extendedShapes: string;
 }
 
 /** One input and where its result goes (`null`: standard output). */
@@ -154,7 +156,11 @@ export async function runJob(
     return fail(`cannot analyse: ${(error as Error).message ?? String(error)}`);
   }
   const exporter = EXPORTERS[settings.format];
-  const chunks = exporter.export(analyzed.track, { rigName: settings.rig, rig: RIGS[settings.rig] });
+  const chunks = exporter.export(analyzed.track, {
+    rigName: settings.rig,
+    rig: RIGS[settings.rig],
+    mouthCues: { extendedShapes: settings.extendedShapes },
+  });
   if (job.output === null) {
     if (stdout === null) return fail('no standard output in a worker');
     try {

@@ -117,6 +117,7 @@ async function main(argv: readonly string[]): Promise<number> {
       generator: `lipsync-live ${version()}`,
       format: command.format,
       rig: command.rig,
+      extendedShapes: command.extendedShapes,
     },
     command.jobs,
     reporter,

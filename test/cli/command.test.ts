@@ -76,6 +76,11 @@ describe('lipsync: help, version, usage errors', () => {
     ],
     ['jobs 0', ['analyze', speech44, '--jobs', '0'], /--jobs must be a whole number/],
     [
+      'bad extended shapes',
+      ['analyze', speech44, '--extended-shapes', 'GQ'],
+      /--extended-shapes must be letters from GHX/,
+    ],
+    [
       '-o and --out-dir together',
       ['analyze', speech44, '-o', 'a', '--out-dir', 'b'],
       /either -o\/--output or --out-dir/,
@@ -132,6 +137,18 @@ describe('lipsync analyze: one input to stdout', () => {
       if (format === 'three-clip') expect(THREE.AnimationClip.parse(JSON.parse(run.stdout)).tracks).toHaveLength(3);
       expect(run.stdout).not.toMatch(/NaN|Infinity/);
     }
+  });
+
+  it('uses only A–F with --extended-shapes "" and closes the TSV with A, as Rhubarb does', () => {
+    const run = runCli(['analyze', speech44, '-f', 'rhubarb-tsv', '--extended-shapes', '']);
+    expect(run.status).toBe(0);
+    const shapes = run.stdout
+      .trim()
+      .split('\n')
+      .map((line) => line.split('\t')[1]);
+    expect(new Set(shapes).size).toBeGreaterThan(3);
+    for (const shape of shapes) expect('ABCDEF').toContain(shape);
+    expect(shapes[shapes.length - 1]).toBe('A');
   });
 
   it('names the channels of the chosen rig', () => {

@@ -1,4 +1,5 @@
 import type { RigMapping } from '../rigs.js';
+import type { MouthCueOptions } from './rhubarb.js';
 import type { LipTrack } from './track.js';
 
 /** What an exporter needs besides the track. */
@@ -7,6 +8,8 @@ export interface ExportContext {
   readonly rigName: string;
   /** The rig's mapping table: channel name → how it follows the three weights. */
   readonly rig: RigMapping;
+  /** How the Rhubarb formats derive mouth cues (extended shapes, durations); default: {@link MouthCueOptions}' defaults. */
+  readonly mouthCues?: MouthCueOptions;
 }
 
 /**

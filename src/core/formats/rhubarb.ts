@@ -176,8 +176,8 @@ export const rhubarbJsonExporter: Exporter = {
   name: 'rhubarb-json',
   extension: '.rhubarb.json',
   description: "Rhubarb Lip Sync's JSON: mouthCues with shapes A–H and X",
-  *export(track) {
-    const cues = rounded(mouthCues(track));
+  *export(track, context) {
+    const cues = rounded(mouthCues(track, context.mouthCues));
     const lines = cues.map((cue) => `    { "start": ${cue.start}, "end": ${cue.end}, "value": "${cue.value}" }`);
     yield (
       `{\n  "metadata": {\n    "soundFile": ${JSON.stringify(track.metadata.source)},\n` +
@@ -188,17 +188,19 @@ export const rhubarbJsonExporter: Exporter = {
 
 /**
  * `rhubarb-tsv`: Rhubarb Lip Sync's `--exportFormat tsv`: one line `start<TAB>shape` per cue, then a
- * last line `end<TAB>X` at the end of the audio, times in seconds with 2 decimals.
+ * last line `end<TAB>X` (A without extended X) at the end of the audio, times in seconds with 2 decimals.
  */
 export const rhubarbTsvExporter: Exporter = {
   name: 'rhubarb-tsv',
   extension: '.rhubarb.tsv',
   description: "Rhubarb Lip Sync's TSV: start time and shape per cue, X at the end",
-  *export(track) {
-    const cues = rounded(mouthCues(track));
+  *export(track, context) {
+    const cues = rounded(mouthCues(track, context.mouthCues));
     let text = '';
     for (const cue of cues) text += `${cue.start}\t${cue.value}\n`;
     const end = cues.length > 0 ? (cues[cues.length - 1] as { end: string }).end : seconds2(track.metadata.duration);
-    yield text + `${end}\tX\n`;
+    // Rhubarb closes with the idle shape, which is A when X is not among the extended shapes.
+    const idle = (context.mouthCues?.extendedShapes ?? 'GHX').includes('X') ? 'X' : 'A';
+    yield text + `${end}\t${idle}\n`;
   },
 };
