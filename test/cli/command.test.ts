@@ -3,11 +3,11 @@ import { mkdirSync, readFileSync, readdirSync, writeFileSync, copyFileSync, exis
 import { join } from 'node:path';
 import { describe, expect, it, vi } from 'vitest';
 import * as THREE from 'three';
-import { analyzeBuffer, PRESET_NAMES } from '../../src/core/index.js';
+import { analyzeBuffer, DEFAULT_PRESET, PRESETS, PRESET_NAMES } from '../../src/core/index.js';
 import { FORMAT_NAMES } from '../../src/core/formats/index.js';
 import { RIGS, RIG_NAMES } from '../../src/core/rigs.js';
 import { readWav } from '../helpers/wav.js';
-import { buildWav, sine } from '../helpers/wav-builder.js';
+import { buildWav } from '../helpers/wav-builder.js';
 import { CLI, runCli, scratchDir } from '../helpers/cli.js';
 
 // Each case spawns the real command; a loaded 2-core machine makes that slow, never a hang (runCli kills at 60 s).
@@ -60,7 +60,11 @@ describe('lipsync: help, version, usage errors', () => {
     ['no input', ['analyze'], /at least one input/],
     ['an unknown option', ['analyze', speech44, '--colour'], /Unknown option '--colour'/],
     ['an unknown format', ['analyze', speech44, '-f', 'xml'], /--format must be one of csv, tsv/],
-    ['an unknown preset', ['analyze', speech44, '--preset', 'loud'], /--preset must be one of paper/],
+    [
+      'an unknown preset',
+      ['analyze', speech44, '--preset', 'loud'],
+      new RegExp(`--preset must be one of ${PRESET_NAMES.join(', ')}`),
+    ],
     ['an unknown rig', ['analyze', speech44, '--rig', 'maya'], /--rig must be one of paper, arkit, oculus, vrm/],
     ['a frame rate of 0', ['analyze', speech44, '--frame-rate', '0'], /--frame-rate must be > 0/],
     ['a non-numeric sensitivity', ['analyze', speech44, '--sensitivity', 'high'], /--sensitivity must be a number/],
@@ -100,29 +104,33 @@ describe('lipsync: help, version, usage errors', () => {
 });
 
 describe('lipsync analyze: one input to stdout', () => {
-  it('writes json whose frames are the library engine frames (same samples, same weights)', () => {
-    const run = runCli(['analyze', speech44]);
-    expect(run.status).toBe(0);
-    expect(run.stderr).toBe('');
-    const parsed = JSON.parse(run.stdout);
-    const pcm = readWav(speech44);
-    const frames = analyzeBuffer(pcm.samples, pcm.sampleRate, { preset: 'paper' });
-    expect(parsed.metadata).toMatchObject({
-      source: 'speech-44100.wav',
-      sampleRate: 44100,
-      frameRate: 60,
-      preset: 'paper',
+  for (const [preset, rate] of [
+    [DEFAULT_PRESET, PRESETS[DEFAULT_PRESET].frameRate],
+    ['paper', PRESETS.paper.frameRate],
+  ] as const) {
+    it(`writes json whose frames are the library engine frames at equal rates (${preset} preset)`, () => {
+      const run = runCli(['analyze', speech44, '--frame-rate', String(rate), '--preset', preset]);
+      expect(run.status).toBe(0);
+      expect(run.stderr).toBe('');
+      const parsed = JSON.parse(run.stdout);
+      const pcm = readWav(speech44);
+      const frames = analyzeBuffer(pcm.samples, pcm.sampleRate, { preset });
+      expect(parsed.metadata).toMatchObject({ source: 'speech-44100.wav', sampleRate: 44100, frameRate: rate, preset });
+      expect(parsed.metadata.duration).toBeCloseTo(pcm.samples.length / pcm.sampleRate, 9);
+      expect(parsed.frames).toHaveLength(Math.floor((pcm.samples.length / pcm.sampleRate) * rate) + 1);
+      expect(parsed.frames[0]).toEqual([0, 0, 0, 0]);
+      frames.forEach((frame, i) => {
+        const row = parsed.frames[i + 1] as number[];
+        expect(row[0]).toBeCloseTo((i + 1) / rate, 4);
+        expect(row[1]).toBeCloseTo(frame.kiss, 4);
+        expect(row[2]).toBeCloseTo(frame.lipsClosed, 4);
+        expect(row[3]).toBeCloseTo(frame.mouthOpen, 4);
+      });
     });
-    expect(parsed.metadata.duration).toBeCloseTo(pcm.samples.length / pcm.sampleRate, 9);
-    expect(parsed.frames).toHaveLength(Math.floor((pcm.samples.length / pcm.sampleRate) * 60) + 1);
-    expect(parsed.frames[0]).toEqual([0, 0, 0, 0]);
-    frames.forEach((frame, i) => {
-      const row = parsed.frames[i + 1] as number[];
-      expect(row[0]).toBeCloseTo((i + 1) / 60, 4);
-      expect(row[1]).toBeCloseTo(frame.kiss, 4);
-      expect(row[2]).toBeCloseTo(frame.lipsClosed, 4);
-      expect(row[3]).toBeCloseTo(frame.mouthOpen, 4);
-    });
+  }
+
+  it(`uses the library's default preset (${DEFAULT_PRESET}) when none is named`, () => {
+    expect(JSON.parse(runCli(['analyze', speech44]).stdout).metadata.preset).toBe(DEFAULT_PRESET);
   });
 
   it('writes every format; each parses as its format says', () => {
@@ -186,17 +194,17 @@ describe('lipsync analyze: one input to stdout', () => {
   });
 
   it('reads 8/24-bit, float and multichannel WAVs at unusual rates', () => {
-    const tone = sine(11025, 1, 300, 0.4);
+    const speech = readWav(fixture('speech-22050.wav')).samples;
     const dir = scratchDir();
     const variants: [string, Buffer][] = [
-      ['u8.wav', buildWav({ bits: 8, sampleRate: 11025, channels: [tone] })],
-      ['s24-stereo.wav', buildWav({ bits: 24, sampleRate: 11025, channels: [tone, tone] })],
+      ['s24.wav', buildWav({ bits: 24, sampleRate: 22050, channels: [speech] })],
       [
         'f64-ext-6ch.wav',
-        buildWav({ encoding: 'float', bits: 64, sampleRate: 11025, extensible: true, channels: Array(6).fill(tone) }),
+        buildWav({ encoding: 'float', bits: 64, sampleRate: 22050, extensible: true, channels: Array(6).fill(speech) }),
       ],
+      ['u8-stereo.wav', buildWav({ bits: 8, sampleRate: 22050, channels: [speech, speech] })],
     ];
-    const results = variants.map(([name, bytes]) => {
+    const [s24, f64, u8] = variants.map(([name, bytes]) => {
       writeFileSync(join(dir, name), bytes);
       const run = runCli(['analyze', join(dir, name), '-f', 'csv']);
       expect(run.status, name).toBe(0);
@@ -205,8 +213,11 @@ describe('lipsync analyze: one input to stdout', () => {
         .split('\n')
         .slice(1)
         .map((line) => Number(line.split(',')[3]));
-    });
-    for (const series of results.slice(1)) expect(correlation(series, results[0] as number[])).toBeGreaterThan(0.99);
+    }) as [number[], number[], number[]];
+    expect(f64).toHaveLength(s24.length);
+    for (let i = 0; i < s24.length; i++) expect(Math.abs((f64[i] as number) - (s24[i] as number))).toBeLessThan(2e-3);
+    // 8-bit PCM adds audible quantisation noise: the same speech, not the same numbers.
+    expect(correlation(u8, s24)).toBeGreaterThan(0.9);
   });
 });
 

@@ -7,6 +7,7 @@ import {
   TrackBuilder,
   mouthCues,
   shapeOf,
+  thresholdsForPreset,
   type LipTrack,
   type TrackMetadata,
 } from '../../src/core/formats/index.js';
@@ -135,17 +136,23 @@ describe('json', () => {
 });
 
 describe('Rhubarb mouth shapes', () => {
-  const t = SHAPE_THRESHOLDS;
-  it('follows the documented rule, one case per branch', () => {
-    expect(shapeOf({ kiss: 0, lipsClosed: 0, mouthOpen: 0 })).toBeNull();
-    expect(shapeOf({ kiss: 0.2, lipsClosed: t.teeth, mouthOpen: 0 })).toBe('G');
-    expect(shapeOf({ kiss: 0.2, lipsClosed: 0.3, mouthOpen: 0.1 })).toBe('B');
-    expect(shapeOf({ kiss: 0.6, lipsClosed: 0.1, mouthOpen: t.wide })).toBe('D');
-    expect(shapeOf({ kiss: 0.6, lipsClosed: 0.1, mouthOpen: t.open })).toBe('C');
-    expect(shapeOf({ kiss: 0.6, lipsClosed: t.tongue, mouthOpen: t.open })).toBe('H');
-    expect(shapeOf({ kiss: t.pucker, lipsClosed: 0.1, mouthOpen: 0.1 })).toBe('F');
-    expect(shapeOf({ kiss: t.round, lipsClosed: 0.1, mouthOpen: 0.1 })).toBe('E');
-    expect(shapeOf({ kiss: 0.2, lipsClosed: 0.1, mouthOpen: 0.1 })).toBe('B');
+  for (const [model, t] of Object.entries(SHAPE_THRESHOLDS)) {
+    it(`follows the documented rule with the ${model} thresholds, one case per branch`, () => {
+      expect(shapeOf({ kiss: 0, lipsClosed: 0, mouthOpen: 0 }, t)).toBeNull();
+      expect(shapeOf({ kiss: 0.2, lipsClosed: t.teeth, mouthOpen: 0 }, t)).toBe('G');
+      expect(shapeOf({ kiss: 0.2, lipsClosed: 0.3, mouthOpen: t.closedJaw }, t)).toBe('B');
+      expect(shapeOf({ kiss: 0.6, lipsClosed: 0.1, mouthOpen: t.wide }, t)).toBe('D');
+      expect(shapeOf({ kiss: 0.6, lipsClosed: 0.1, mouthOpen: t.open }, t)).toBe('C');
+      expect(shapeOf({ kiss: 0.6, lipsClosed: t.tongue, mouthOpen: t.open }, t)).toBe('H');
+      expect(shapeOf({ kiss: t.pucker, lipsClosed: 0.1, mouthOpen: t.closedJaw }, t)).toBe('F');
+      expect(shapeOf({ kiss: t.round, lipsClosed: 0.1, mouthOpen: t.closedJaw }, t)).toBe('E');
+      expect(shapeOf({ kiss: 0.2, lipsClosed: 0.15, mouthOpen: 0.1 }, t)).toBe('B');
+    });
+  }
+
+  it('picks the thresholds of the model of the track preset', () => {
+    expect(thresholdsForPreset('paper-male')).toBe(SHAPE_THRESHOLDS.paper);
+    expect(thresholdsForPreset('default')).toBe(SHAPE_THRESHOLDS.default);
   });
 
   it('draws short rests inside speech as A, long or outer rests as X, and covers the clip without gaps', () => {

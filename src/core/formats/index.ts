@@ -20,6 +20,8 @@ export {
   shapeOf,
   MOUTH_SHAPES,
   SHAPE_THRESHOLDS,
+  thresholdsForPreset,
+  type ShapeThresholds,
   type MouthCue,
   type MouthCueOptions,
   type MouthShape,

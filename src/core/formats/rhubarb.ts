@@ -1,3 +1,4 @@
+import { PRESETS, type ModelName, type PresetName } from '../presets.js';
 import type { LipWeights } from '../rules.js';
 import type { Exporter } from './exporter.js';
 import { frameWeights, type LipTrack } from './track.js';
@@ -20,30 +21,47 @@ export interface MouthCue {
   value: MouthShape;
 }
 
+/** The thresholds of {@link shapeOf}, on weights in [0, 1]. */
+export interface ShapeThresholds {
+  /** Below this on every weight the mouth is at rest: silence or a closure. */
+  readonly rest: number;
+  /** lipsClosed at or above this with mouthOpen below `closedJaw` is teeth on lip, G. */
+  readonly teeth: number;
+  /** mouthOpen below this counts as a closed jaw for G. */
+  readonly closedJaw: number;
+  /** mouthOpen at or above this is wide open, D. */
+  readonly wide: number;
+  /** mouthOpen at or above this is open, C (or H with frication). */
+  readonly open: number;
+  /** lipsClosed at or above this with an open (C-range) mouth is H. */
+  readonly tongue: number;
+  /** kiss at or above this is puckered, F. */
+  readonly pucker: number;
+  /** kiss at or above this is slightly rounded, E. */
+  readonly round: number;
+}
+
 /**
- * The thresholds of {@link shapeOf}, on weights in [0, 1], set on the weights the `paper` preset gives
- * on speech: there kiss sits at 0.5–0.8 through most voiced speech (its rule rises as the 700–3000 Hz
- * band falls), mouthOpen reaches 0.1–0.3 on open vowels, and lipsClosed passes 0.4 on strong
- * fricatives. Opening is therefore tested before rounding. Tests pin each branch.
+ * Thresholds per analysis model, because the models spread their weights differently. Set by
+ * inspecting each model's weights on espeak-ng speech (not fitted on a scored corpus):
+ *
+ * - `default`: mouthOpen spans 0–0.9 on vowels, kiss stays near 0 except on rounded sounds
+ *   (0.2–0.9), lipsClosed reaches 0.5–1 on fricatives;
+ * - `paper`: kiss sits at 0.5–0.8 through most voiced speech (its rule rises as the 700–3000 Hz band
+ *   falls), mouthOpen reaches only 0.1–0.3 on open vowels, lipsClosed passes 0.4 on strong fricatives.
  */
 export const SHAPE_THRESHOLDS = {
-  /** Below this on every weight the mouth is at rest: silence or a closure. */
-  rest: 0.1,
-  /** lipsClosed at or above this with mouthOpen below `closedJaw` is teeth on lip, G. */
-  teeth: 0.4,
-  /** mouthOpen below this counts as a closed jaw for G. */
-  closedJaw: 0.05,
-  /** mouthOpen at or above this is wide open, D. */
-  wide: 0.25,
-  /** mouthOpen at or above this is open, C (or H with frication). */
-  open: 0.15,
-  /** lipsClosed at or above this with an open (C-range) mouth is H. */
-  tongue: 0.3,
-  /** kiss at or above this is puckered, F. */
-  pucker: 0.7,
-  /** kiss at or above this is slightly rounded, E. */
-  round: 0.4,
-} as const;
+  default: { rest: 0.1, teeth: 0.5, closedJaw: 0.1, wide: 0.6, open: 0.3, tongue: 0.3, pucker: 0.5, round: 0.25 },
+  paper: { rest: 0.1, teeth: 0.4, closedJaw: 0.05, wide: 0.25, open: 0.15, tongue: 0.3, pucker: 0.7, round: 0.4 },
+} as const satisfies Record<ModelName, ShapeThresholds>;
+
+/** The thresholds for a track made with the named preset (the `default` model's for an unknown name). */
+export function thresholdsForPreset(preset: string): ShapeThresholds {
+  const model: ModelName = Object.prototype.hasOwnProperty.call(PRESETS, preset)
+    ? PRESETS[preset as PresetName].model
+    : 'default';
+  return SHAPE_THRESHOLDS[model];
+}
 
 /**
  * Options of the cue derivation.
@@ -55,10 +73,12 @@ export interface MouthCueOptions {
   maxClosureDuration?: number;
   /** Which extended shapes to use, a subset of `GHX` (as Rhubarb's `--extendedShapes`). Default `GHX`. */
   extendedShapes?: string;
+  /** Thresholds of {@link shapeOf}; default: those of the model of the track's preset ({@link thresholdsForPreset}). */
+  thresholds?: ShapeThresholds;
 }
 
 /**
- * The shape of one frame, from its weights (thresholds in {@link SHAPE_THRESHOLDS}), first match wins:
+ * The shape of one frame, from its weights and thresholds (see {@link SHAPE_THRESHOLDS}), first match wins:
  *
  * 1. every weight below `rest` → rest (resolved later to A or X by duration);
  * 2. lipsClosed ≥ `teeth` and mouthOpen < `closedJaw` → G (strong frication, jaw closed: "f v", also "s");
@@ -71,9 +91,11 @@ export interface MouthCueOptions {
  *
  * @returns A shape letter, or `null` for rest.
  */
-export function shapeOf(weights: Readonly<LipWeights>): Exclude<MouthShape, 'A' | 'X'> | null {
+export function shapeOf(
+  weights: Readonly<LipWeights>,
+  t: ShapeThresholds = SHAPE_THRESHOLDS.default,
+): Exclude<MouthShape, 'A' | 'X'> | null {
   const { kiss, lipsClosed, mouthOpen } = weights;
-  const t = SHAPE_THRESHOLDS;
   if (kiss < t.rest && lipsClosed < t.rest && mouthOpen < t.rest) return null;
   if (lipsClosed >= t.teeth && mouthOpen < t.closedJaw) return 'G';
   if (lipsClosed > kiss && lipsClosed > mouthOpen) return 'B';
@@ -97,6 +119,7 @@ export function mouthCues(track: LipTrack, options: MouthCueOptions = {}): Mouth
   const minCue = options.minCueDuration ?? 0.05;
   const maxClosure = options.maxClosureDuration ?? 0.3;
   const extended = options.extendedShapes ?? 'GHX';
+  const thresholds = options.thresholds ?? thresholdsForPreset(track.metadata.preset);
   const { frameRate, duration } = track.metadata;
   const weights: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
   const runs: MouthCue[] = [];
@@ -109,7 +132,7 @@ export function mouthCues(track: LipTrack, options: MouthCueOptions = {}): Mouth
     const start = k / frameRate;
     const end = Math.min((k + 1) / frameRate, duration);
     if (end <= start) break;
-    pushRun(shapeOf(frameWeights(track, k, weights)) ?? ('rest' as MouthShape), start, end);
+    pushRun(shapeOf(frameWeights(track, k, weights), thresholds) ?? ('rest' as MouthShape), start, end);
   }
   for (let i = 0; i < runs.length; i++) {
     const run = runs[i] as MouthCue;
