@@ -141,9 +141,13 @@ describe('Rhubarb mouth shapes', () => {
       expect(shapeOf({ kiss: 0, lipsClosed: 0, mouthOpen: 0 }, t)).toBeNull();
       expect(shapeOf({ kiss: 0.2, lipsClosed: t.teeth, mouthOpen: 0 }, t)).toBe('G');
       expect(shapeOf({ kiss: 0.2, lipsClosed: 0.3, mouthOpen: t.closedJaw }, t)).toBe('B');
-      expect(shapeOf({ kiss: 0.6, lipsClosed: 0.1, mouthOpen: t.wide }, t)).toBe('D');
-      expect(shapeOf({ kiss: 0.6, lipsClosed: 0.1, mouthOpen: t.open }, t)).toBe('C');
-      expect(shapeOf({ kiss: 0.6, lipsClosed: t.tongue, mouthOpen: t.open }, t)).toBe('H');
+      const openKiss = 0.9 * t.roundOverOpen * t.open;
+      expect(shapeOf({ kiss: Math.min(openKiss, 0.2), lipsClosed: 0.1, mouthOpen: t.wide }, t)).toBe('D');
+      expect(shapeOf({ kiss: Math.min(openKiss, 0.2), lipsClosed: 0.1, mouthOpen: t.open }, t)).toBe('C');
+      expect(shapeOf({ kiss: Math.min(openKiss, 0.2), lipsClosed: t.tongue, mouthOpen: t.open }, t)).toBe('H');
+      expect(
+        shapeOf({ kiss: Math.max(t.pucker, t.roundOverOpen * t.wide), lipsClosed: 0.1, mouthOpen: t.wide }, t),
+      ).toBe('F');
       expect(shapeOf({ kiss: t.pucker, lipsClosed: 0.1, mouthOpen: t.closedJaw }, t)).toBe('F');
       expect(shapeOf({ kiss: t.round, lipsClosed: 0.1, mouthOpen: t.closedJaw }, t)).toBe('E');
       expect(shapeOf({ kiss: 0.2, lipsClosed: 0.15, mouthOpen: 0.1 }, t)).toBe('B');

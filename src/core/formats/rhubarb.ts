@@ -39,6 +39,8 @@ export interface ShapeThresholds {
   readonly pucker: number;
   /** kiss at or above this is slightly rounded, E. */
   readonly round: number;
+  /** Rounding (E, F) wins over opening (C, D, H) when kiss ≥ this × mouthOpen, dimensionless. */
+  readonly roundOverOpen: number;
 }
 
 /**
@@ -51,8 +53,28 @@ export interface ShapeThresholds {
  *   falls), mouthOpen reaches only 0.1–0.3 on open vowels, lipsClosed passes 0.4 on strong fricatives.
  */
 export const SHAPE_THRESHOLDS = {
-  default: { rest: 0.1, teeth: 0.5, closedJaw: 0.1, wide: 0.6, open: 0.3, tongue: 0.3, pucker: 0.5, round: 0.25 },
-  paper: { rest: 0.1, teeth: 0.4, closedJaw: 0.05, wide: 0.25, open: 0.15, tongue: 0.3, pucker: 0.7, round: 0.4 },
+  default: {
+    rest: 0.1,
+    teeth: 0.5,
+    closedJaw: 0.1,
+    wide: 0.6,
+    open: 0.3,
+    tongue: 0.3,
+    pucker: 0.5,
+    round: 0.25,
+    roundOverOpen: 1,
+  },
+  paper: {
+    rest: 0.1,
+    teeth: 0.4,
+    closedJaw: 0.05,
+    wide: 0.25,
+    open: 0.15,
+    tongue: 0.3,
+    pucker: 0.7,
+    round: 0.4,
+    roundOverOpen: 4,
+  },
 } as const satisfies Record<ModelName, ShapeThresholds>;
 
 /** The thresholds for a track made with the named preset (the `default` model's for an unknown name). */
@@ -83,11 +105,12 @@ export interface MouthCueOptions {
  * 1. every weight below `rest` → rest (resolved later to A or X by duration);
  * 2. lipsClosed ≥ `teeth` and mouthOpen < `closedJaw` → G (strong frication, jaw closed: "f v", also "s");
  * 3. lipsClosed above both other weights → B (clenched teeth: "s t k");
- * 4. mouthOpen ≥ `wide` → D ("aa");
- * 5. mouthOpen ≥ `open` → H when lipsClosed ≥ `tongue` (open and voiced with frication, the nearest the
+ * 4. kiss ≥ `round` and kiss ≥ `roundOverOpen`·mouthOpen → F when kiss ≥ `pucker` ("oo", "w"), else E ("o");
+ * 5. mouthOpen ≥ `wide` → D ("aa");
+ * 6. mouthOpen ≥ `open` → H when lipsClosed ≥ `tongue` (open and voiced with frication, the nearest the
  *    three weights come to Rhubarb's "l"), else C ("eh");
- * 6. kiss ≥ `pucker` → F ("oo", "w"); kiss ≥ `round` → E ("o", "er");
- * 7. anything else → B (slightly open).
+ * 7. kiss ≥ `pucker` → F, kiss ≥ `round` → E;
+ * 8. anything else → B (slightly open).
  *
  * @returns A shape letter, or `null` for rest.
  */
@@ -99,6 +122,7 @@ export function shapeOf(
   if (kiss < t.rest && lipsClosed < t.rest && mouthOpen < t.rest) return null;
   if (lipsClosed >= t.teeth && mouthOpen < t.closedJaw) return 'G';
   if (lipsClosed > kiss && lipsClosed > mouthOpen) return 'B';
+  if (kiss >= t.round && kiss >= t.roundOverOpen * mouthOpen) return kiss >= t.pucker ? 'F' : 'E';
   if (mouthOpen >= t.wide) return 'D';
   if (mouthOpen >= t.open) return lipsClosed >= t.tongue ? 'H' : 'C';
   if (kiss >= t.pucker) return 'F';
