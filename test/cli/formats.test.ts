@@ -144,7 +144,10 @@ describe('Rhubarb mouth shapes', () => {
       const openKiss = 0.9 * t.roundOverOpen * t.open;
       expect(shapeOf({ kiss: Math.min(openKiss, 0.2), lipsClosed: 0.1, mouthOpen: t.wide }, t)).toBe('D');
       expect(shapeOf({ kiss: Math.min(openKiss, 0.2), lipsClosed: 0.1, mouthOpen: t.open }, t)).toBe('C');
-      expect(shapeOf({ kiss: Math.min(openKiss, 0.2), lipsClosed: t.tongue, mouthOpen: t.open }, t)).toBe('H');
+      // H needs lipsClosed ≥ tongue without it dominating: kiss or mouthOpen must be at least as large.
+      const hKiss = t.tongue > t.open ? t.tongue + 0.05 : 0.1;
+      expect(hKiss < t.round || hKiss < t.roundOverOpen * t.open).toBe(true);
+      expect(shapeOf({ kiss: hKiss, lipsClosed: t.tongue, mouthOpen: t.open }, t)).toBe('H');
       expect(
         shapeOf({ kiss: Math.max(t.pucker, t.roundOverOpen * t.wide), lipsClosed: 0.1, mouthOpen: t.wide }, t),
       ).toBe('F');
