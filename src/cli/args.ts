@@ -1,5 +1,12 @@
 import { parseArgs } from 'node:util';
-import { DEFAULT_PRESET, PRESET_NAMES, resolveOptions, type LipSyncOptions, type PresetName } from '../core/index.js';
+import {
+  DEFAULT_PRESET,
+  PRESETS,
+  PRESET_NAMES,
+  resolveOptions,
+  type LipSyncOptions,
+  type PresetName,
+} from '../core/index.js';
 import { FORMAT_NAMES, type FormatName } from '../core/formats/index.js';
 import { RIG_NAMES, type RigName } from '../core/rigs.js';
 
@@ -50,6 +57,7 @@ export const MAX_FRAME_RATE = 1000;
 
 /** The `--help` text. */
 export function helpText(defaultJobs: number): string {
+  const defaults = PRESETS[DEFAULT_PRESET];
   return `Usage: lipsync analyze INPUT... [options]
 
 Bakes lip-sync tracks from audio files. INPUT is a file or a folder (searched recursively for
@@ -66,9 +74,9 @@ Output
 
 Analysis (defaults come from the preset)
       --preset NAME       ${PRESET_NAMES.join(' | ')} (default ${DEFAULT_PRESET})
-      --sensitivity D     sensitivity δ, dimensionless, −10 … 10 (paper 0.5)
-      --smoothness T      smoothing τ per analysis frame, 0 … 0.999 (paper 0.6)
-      --vocal-tract G     vocal-tract factor γ, 0.5 … 2 (paper 1; about 0.8 for male voices)
+      --sensitivity D     sensitivity δ, dimensionless, −10 … 10 (${DEFAULT_PRESET} ${defaults.sensitivity})
+      --smoothness T      smoothing τ per analysis frame, 0 … 0.999 (${DEFAULT_PRESET} ${defaults.smoothing})
+      --vocal-tract G     vocal-tract factor γ, 0.5 … 2 (${DEFAULT_PRESET} ${defaults.vocalTract}; about 0.8 for male voices)
 
 Batch
   -j, --jobs N            worker threads, ≥ 1 (default ${defaultJobs}, the number of cores)
