@@ -1,0 +1,19 @@
+/**
+ * lipsync-live/three: puts the engine's weights onto three.js characters (morph targets by
+ * name, VRM expressions) and ships a built-in head made by the project's own code.
+ *
+ * @packageDocumentation
+ */
+export {
+  MorphTargetApplier,
+  VrmExpressionApplier,
+  createApplier,
+  detectRig,
+  morphTargetNames,
+  foldTargetName,
+  type LipSyncApplier,
+  type ApplierOptions,
+  type RigDetection,
+  type VrmExpressionManagerLike,
+  type VrmLike,
+} from './appliers.js';
