@@ -17,3 +17,13 @@ export {
   type VrmExpressionManagerLike,
   type VrmLike,
 } from './appliers.js';
+export {
+  LipSyncHead,
+  createHead,
+  createHeadLights,
+  HEAD_MORPH_TARGETS,
+  HEAD_MORPH_TARGET_NAMES,
+  type HeadMorphTargetName,
+  type HeadOptions,
+  type HeadColours,
+} from './head.js';

@@ -1,0 +1,62 @@
+// Browser side of scripts/render-fig2.mjs: renders the built-in head in the four states of the
+// paper's Fig. 2 (default face, kiss, lips pressed, mouth open) through the real applier.
+import { PerspectiveCamera, Scene, Color, WebGLRenderer } from 'three';
+import { MorphTargetApplier, createHead, createHeadLights } from '../src/three/index.js';
+import type { LipWeights } from '../src/core/index.js';
+
+/** The four states of Fig. 2, with the weights that produce them. */
+export const FIG2_STATES: Record<string, LipWeights> = {
+  default: { kiss: 0, lipsClosed: 0, mouthOpen: 0 },
+  kiss: { kiss: 1, lipsClosed: 0, mouthOpen: 0 },
+  'lips-closed': { kiss: 0, lipsClosed: 1, mouthOpen: 0 },
+  'mouth-open': { kiss: 0, lipsClosed: 0, mouthOpen: 1 },
+};
+
+const width = 400;
+const height = 480;
+const canvas = document.createElement('canvas');
+document.body.append(canvas);
+const renderer = new WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(1);
+renderer.setSize(width * 4, height, false);
+const scene = new Scene();
+scene.background = new Color('#e9e4dc');
+scene.add(createHeadLights());
+const head = createHead();
+head.idle = false;
+scene.add(head.root);
+const hidden = new URLSearchParams(location.search).get('hide');
+if (hidden) head.root.traverse((node) => (node.visible = node.visible && !hidden.split(',').includes(node.name)));
+const rig = new URLSearchParams(location.search).get('rig') ?? 'paper';
+const applier = new MorphTargetApplier(head.root, { rig: rig as 'paper' | 'arkit' });
+const camera = new PerspectiveCamera(22, width / height, 0.1, 50);
+const view = new URLSearchParams(location.search).get('view') ?? 'front';
+if (view === 'side') camera.position.set(5.2, -0.1, 3.4);
+else if (view === 'close') camera.position.set(0, -0.4, 3.2);
+else camera.position.set(0, -0.05, 6.6);
+camera.lookAt(0, view === 'close' ? -0.45 : -0.12, 0);
+
+/** Renders all four states side by side and returns the PNG data URLs: one per state and the strip. */
+function render(): Record<string, string> {
+  const out: Record<string, string> = {};
+  renderer.setScissorTest(true);
+  Object.values(FIG2_STATES).forEach((weights, column) => {
+    applier.apply(weights);
+    renderer.setViewport(column * width, 0, width, height);
+    renderer.setScissor(column * width, 0, width, height);
+    renderer.render(scene, camera);
+  });
+  out['strip'] = canvas.toDataURL('image/png');
+  const crop = document.createElement('canvas');
+  crop.width = width;
+  crop.height = height;
+  const context = crop.getContext('2d');
+  Object.keys(FIG2_STATES).forEach((name, column) => {
+    context?.clearRect(0, 0, width, height);
+    context?.drawImage(canvas, column * width, 0, width, height, 0, 0, width, height);
+    out[name] = crop.toDataURL('image/png');
+  });
+  return out;
+}
+
+(window as unknown as { renderFig2: typeof render }).renderFig2 = render;

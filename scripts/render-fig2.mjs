@@ -1,0 +1,68 @@
+// Renders the built-in head in the four states of the paper's Fig. 2 to docs/fig2-*.png, in
+// headless Chromium with a software WebGL (SwiftShader), through the real MorphTargetApplier.
+// Usage: node scripts/render-fig2.mjs [--rig paper|arkit] [--view front|side|close] [--out DIR] [--prefix NAME]
+//   [--hide MESH,MESH] (hides meshes by name, to inspect what lies under the skin)
+import { build } from 'esbuild';
+import { mkdirSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const root = fileURLToPath(new URL('..', import.meta.url));
+const args = process.argv.slice(2);
+const option = (name, fallback) => {
+  const at = args.indexOf(`--${name}`);
+  return at >= 0 && args[at + 1] ? args[at + 1] : fallback;
+};
+const rig = option('rig', 'paper');
+const view = option('view', 'front');
+const outDir = option('out', join(root, 'docs'));
+const prefix = option('prefix', 'fig2');
+const hide = option('hide', '');
+
+// The helpers are TypeScript: bundle them for Node once so this script can reuse them.
+// Kept two folders deep, as test/helpers/ is, so the helpers' repository root still resolves.
+const helpers = join(root, '.tmp', 'helpers', 'browser.mjs');
+await build({
+  entryPoints: [join(root, 'test/helpers/browser.ts')],
+  bundle: true,
+  platform: 'node',
+  format: 'esm',
+  packages: 'external',
+  outfile: helpers,
+  logLevel: 'silent',
+});
+const { launchChromium, startServer, bundle } = await import(helpers);
+
+const server = await startServer();
+const browser = await launchChromium(['--use-angle=swiftshader', '--enable-unsafe-swiftshader']);
+try {
+  server.route('/favicon.ico', '', 'image/x-icon');
+  server.route('/fig2.js', await bundle('scripts/fig2-page.ts'));
+  server.route(
+    '/fig2.html',
+    '<!doctype html><meta charset="utf-8"><body style="margin:0"><script type="module" src="/fig2.js"></script>',
+  );
+  const page = await browser.newPage();
+  const errors = [];
+  page.on('pageerror', (error) => errors.push(error.message));
+  page.on('console', (message) => message.type() === 'error' && errors.push(message.text()));
+  await page.goto(`${server.origin}/fig2.html?rig=${rig}&view=${view}&hide=${hide}`);
+  await page.waitForFunction(() => 'renderFig2' in window, null, { timeout: 60_000 });
+  const started = Date.now();
+  const images = await page.evaluate(() => window.renderFig2());
+  const seconds = (Date.now() - started) / 1000;
+  if (errors.length) throw new Error(errors.join('\n'));
+  mkdirSync(outDir, { recursive: true });
+  for (const [name, url] of Object.entries(images)) {
+    const file = join(outDir, `${prefix}-${name}.png`);
+    writeFileSync(file, Buffer.from(url.slice(url.indexOf(',') + 1), 'base64'));
+    process.stderr.write(`wrote ${file}\n`);
+  }
+  process.stderr.write(`rendered four states in ${seconds.toFixed(2)} s\n`);
+} catch (error) {
+  process.stderr.write(`lipsync-live: render-fig2 failed: ${error instanceof Error ? error.message : String(error)}\n`);
+  process.exitCode = 1;
+} finally {
+  await browser.close();
+  await server.close();
+}
