@@ -2,6 +2,7 @@
 // headless Chromium with a software WebGL (SwiftShader), through the real MorphTargetApplier.
 // Usage: node scripts/render-fig2.mjs [--rig paper|arkit] [--view front|side|close] [--out DIR] [--prefix NAME]
 //   [--hide MESH,MESH] (hides meshes by name, to inspect what lies under the skin)
+import { Buffer } from 'node:buffer';
 import { build } from 'esbuild';
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -47,9 +48,9 @@ try {
   page.on('pageerror', (error) => errors.push(error.message));
   page.on('console', (message) => message.type() === 'error' && errors.push(message.text()));
   await page.goto(`${server.origin}/fig2.html?rig=${rig}&view=${view}&hide=${hide}`);
-  await page.waitForFunction(() => 'renderFig2' in window, null, { timeout: 60_000 });
+  await page.waitForFunction(() => 'renderFig2' in globalThis, null, { timeout: 60_000 });
   const started = Date.now();
-  const images = await page.evaluate(() => window.renderFig2());
+  const images = await page.evaluate(() => globalThis.renderFig2());
   const seconds = (Date.now() - started) / 1000;
   if (errors.length) throw new Error(errors.join('\n'));
   mkdirSync(outDir, { recursive: true });

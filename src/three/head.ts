@@ -205,7 +205,7 @@ function rotateJaw(point: Vec3, angle: number): void {
 function skinJawWeight(x: number, y: number, z: number): number {
   const beyond = Math.max(0, Math.abs(x) - MOUTH_HALF_WIDTH * 0.97);
   const seam = MOUTH_Y + 0.35 * beyond;
-  const width = 0.004 + 0.35 * beyond;
+  const width = 0.004 + 0.03 * smoothstep(MOUTH_HALF_WIDTH * 0.9, MOUTH_HALF_WIDTH, Math.abs(x)) + 0.35 * beyond;
   return (
     smoothstep(seam + width, seam - width, y) * smoothstep(-0.35, 0.15, z) * lowerLipJawShare(x / MOUTH_HALF_WIDTH, y)
   );
@@ -343,7 +343,7 @@ function jawPart(
 
 function ellipsoidPoints(centre: Vec3, radii: Vec3, segments: number): { points: Vec3[]; index: number[] } {
   const { points, index } = grid(segments, Math.round(segments / 2), (u, v) => {
-    const theta = u * Math.PI * 2;
+    const theta = Math.PI * (2 * u + 1); // seam at the back, out of sight
     const phi = v * Math.PI;
     return [
       centre[0] + radii[0] * Math.sin(theta) * Math.sin(phi),
@@ -398,12 +398,13 @@ function skinPart(material: Material, detail: number): Part {
     p[2] > 0.2 &&
     ((Math.abs(p[0]) - EYE_X) / 0.092) ** 2 + ((p[1] - EYE_Y - 0.004) / (0.045 - 0.01 * Math.abs(p[0]) - 0)) ** 2 < 1;
   const inMouthHole = (p: Vec3) =>
-    p[2] > 0.2 && (p[0] / mouthHoleHalfWidth) ** 2 + ((p[1] - MOUTH_Y) / mouthHoleHalfHeight) ** 2 < 1;
+    // A blunt-ended (superelliptic) slit, so no thin skin spikes remain at the corners to stretch when the jaw opens.
+    p[2] > 0.2 && (p[0] / mouthHoleHalfWidth) ** 4 + ((p[1] - MOUTH_Y) / mouthHoleHalfHeight) ** 2 < 1;
   const { points, index } = grid(
-    Math.round(220 * detail),
-    Math.round(170 * detail),
+    Math.round(200 * detail),
+    Math.round(150 * detail),
     (u, v) => {
-      const theta = u * Math.PI * 2;
+      const theta = Math.PI * (2 * u + 1); // seam at the back, out of sight
       const phi = v * Math.PI;
       return skullPoint(Math.sin(theta) * Math.sin(phi), Math.cos(phi), Math.cos(theta) * Math.sin(phi));
     },
@@ -438,7 +439,7 @@ function skinPart(material: Material, detail: number): Part {
       points.forEach((rest, i) => {
         const p: Vec3 = [rest[0], rest[1], rest[2]];
         const weight = follow[i] as number;
-        if (weight > 1e-4) {
+        if (weight > 1e-3) {
           const s = sOf(rest);
           const h = rest[1] - MOUTH_Y;
           if (h >= 0) {
@@ -551,9 +552,13 @@ function tonguePart(material: Material): Part {
   return jawPart('tongue', material, points, index, () => 1);
 }
 
-function mouthInteriorPart(material: Material): Part {
-  const { points, index } = ellipsoidPoints([0, MOUTH_Y - 0.02, lipsZ() - 0.3], [0.22, 0.17, 0.26], 40);
-  return jawPart('mouthInterior', material, points, index, (p) => smoothstep(MOUTH_Y + 0.06, MOUTH_Y - 0.1, p[1]));
+/**
+ * The dark inside of the mouth: a large shell drawn from inside only (back faces), kept still so it
+ * cannot tear when the jaw moves. Where it reaches past the skin only its culled near side does,
+ * so it shows through the open lips and nowhere else.
+ */
+function mouthInteriorPoints(): { points: Vec3[]; index: number[] } {
+  return ellipsoidPoints([0, MOUTH_Y - 0.06, lipsZ() - 0.34], [0.31, 0.2, 0.27], 48);
 }
 
 function staticMesh(name: string, material: Material, points: Vec3[], index: number[]): Mesh {
@@ -561,44 +566,68 @@ function staticMesh(name: string, material: Material, points: Vec3[], index: num
   const positions = new Float32Array(points.length * 3);
   points.forEach((p, i) => positions.set(p, i * 3));
   geometry.setAttribute('position', new BufferAttribute(positions, 3));
+  geometry.setAttribute('normal', new BufferAttribute(vertexNormals(positions, index), 3));
   geometry.setIndex(index);
-  geometry.computeVertexNormals();
   const mesh = new Mesh(geometry, material);
   mesh.name = name;
   return mesh;
+}
+
+/** Area-weighted vertex normals of an indexed triangle mesh (what three's computeVertexNormals gives, on plain arrays). */
+function vertexNormals(positions: Float32Array, index: readonly number[]): Float32Array {
+  const normals = new Float32Array(positions.length);
+  for (let i = 0; i < index.length; i += 3) {
+    const a = (index[i] as number) * 3;
+    const b = (index[i + 1] as number) * 3;
+    const c = (index[i + 2] as number) * 3;
+    const abx = (positions[b] as number) - (positions[a] as number);
+    const aby = (positions[b + 1] as number) - (positions[a + 1] as number);
+    const abz = (positions[b + 2] as number) - (positions[a + 2] as number);
+    const acx = (positions[c] as number) - (positions[a] as number);
+    const acy = (positions[c + 1] as number) - (positions[a + 1] as number);
+    const acz = (positions[c + 2] as number) - (positions[a + 2] as number);
+    const nx = aby * acz - abz * acy;
+    const ny = abz * acx - abx * acz;
+    const nz = abx * acy - aby * acx;
+    for (const corner of [a, b, c]) {
+      normals[corner] = (normals[corner] as number) + nx;
+      normals[corner + 1] = (normals[corner + 1] as number) + ny;
+      normals[corner + 2] = (normals[corner + 2] as number) + nz;
+    }
+  }
+  for (let i = 0; i < normals.length; i += 3) {
+    const length = Math.hypot(normals[i] as number, normals[i + 1] as number, normals[i + 2] as number) || 1;
+    normals[i] = (normals[i] as number) / length;
+    normals[i + 1] = (normals[i + 1] as number) / length;
+    normals[i + 2] = (normals[i + 2] as number) / length;
+  }
+  return normals;
 }
 
 /** Builds a mesh whose morph targets are the head's mouth shapes. */
 function morphMesh(part: Part): Mesh {
   const geometry = new BufferGeometry();
   const rest = part.positions(REST);
+  const restNormals = vertexNormals(rest, part.index);
   geometry.setAttribute('position', new BufferAttribute(rest, 3));
-  geometry.setIndex(part.index);
-  geometry.computeVertexNormals();
-  const restNormals = (geometry.getAttribute('normal') as BufferAttribute).array as Float32Array;
-  const scratch = new BufferGeometry();
-  scratch.setIndex(part.index);
+  geometry.setAttribute('normal', new BufferAttribute(restNormals, 3));
+  geometry.setIndex([...part.index]);
   const positionTargets: BufferAttribute[] = [];
   const normalTargets: BufferAttribute[] = [];
   for (const name of HEAD_MORPH_TARGET_NAMES) {
     const shaped = part.positions({ ...REST, ...HEAD_MORPH_TARGETS[name] });
-    scratch.setAttribute('position', new BufferAttribute(shaped, 3));
-    scratch.computeVertexNormals();
-    const normals = (scratch.getAttribute('normal') as BufferAttribute).array as Float32Array;
-    const positionDelta = new Float32Array(rest.length);
-    const normalDelta = new Float32Array(rest.length);
+    const normals = vertexNormals(shaped, part.index);
     for (let i = 0; i < rest.length; i++) {
-      positionDelta[i] = (shaped[i] as number) - (rest[i] as number);
-      normalDelta[i] = (normals[i] as number) - (restNormals[i] as number);
+      shaped[i] = (shaped[i] as number) - (rest[i] as number);
+      normals[i] = (normals[i] as number) - (restNormals[i] as number);
     }
-    const positionAttribute = new BufferAttribute(positionDelta, 3);
+    const positionAttribute = new BufferAttribute(shaped, 3);
     positionAttribute.name = name;
-    const normalAttribute = new BufferAttribute(normalDelta, 3);
+    const normalAttribute = new BufferAttribute(normals, 3);
     normalAttribute.name = name;
     positionTargets.push(positionAttribute);
     normalTargets.push(normalAttribute);
   }
-  scratch.dispose();
   geometry.morphAttributes['position'] = positionTargets;
   geometry.morphAttributes['normal'] = normalTargets;
   geometry.morphTargetsRelative = true;
@@ -635,7 +664,7 @@ const LID_CLOSED_ANGLE = 1.15;
 export class LipSyncHead {
   /** The head and neck; its origin is the centre of the skull, 1 unit ≈ 11 cm, facing +z. */
   readonly root: Group;
-  /** The meshes that carry the mouth morph targets (skin, lips, teeth, tongue, mouth interior). */
+  /** The meshes that carry the mouth morph targets (skin, lips, teeth, tongue). */
   readonly morphMeshes: Mesh[];
   /** Whether {@link LipSyncHead.update} animates blinks, gaze and head motion; default true. */
   idle = true;
@@ -665,7 +694,7 @@ export class LipSyncHead {
     const hair = standard(colours.hair ?? '#3b2a20', 0.8);
     const teeth = standard('#f2eee4', 0.3);
     const tongue = standard('#a8464f', 0.5);
-    const interior = standard('#1c0709', 1, { side: BackSide });
+    const interior = standard('#140405', 1, { side: BackSide });
     const sclera = standard('#f4f1ec', 0.25);
     const iris = standard(colours.iris ?? '#4f6f8f', 0.35);
     const pupil = standard('#0b0b0d', 0.2);
@@ -681,14 +710,12 @@ export class LipSyncHead {
     head.position.set(0, 0.75, 0.12);
     this.pivot.add(head);
 
-    this.morphMeshes = [
-      skinPart(skin, detail),
-      lipsPart(lips, detail),
-      teethPart(teeth),
-      tonguePart(tongue),
-      mouthInteriorPart(interior),
-    ].map(morphMesh);
+    this.morphMeshes = [skinPart(skin, detail), lipsPart(lips, detail), teethPart(teeth), tonguePart(tongue)].map(
+      morphMesh,
+    );
     head.add(...this.morphMeshes);
+    const inside = mouthInteriorPoints();
+    head.add(staticMesh('mouthInterior', interior, inside.points, inside.index));
 
     head.add(this.buildHair(hair, detail));
     for (const side of [-1, 1]) {
@@ -697,9 +724,9 @@ export class LipSyncHead {
       head.add(this.buildEye(side, sclera, iris, pupil, skin, hair));
     }
     const neck = grid(48, 8, (u, v) => {
-      const theta = u * Math.PI * 2;
+      const theta = Math.PI * (2 * u + 1); // seam at the back, out of sight
       const radius = 0.34 + 0.06 * v;
-      return [radius * Math.sin(theta), -0.55 - 1.0 * v, -0.18 + radius * 0.95 * Math.cos(theta)];
+      return [radius * Math.sin(theta), -0.7 - 0.9 * v, -0.24 + radius * 0.95 * Math.cos(theta)];
     });
     this.root.add(staticMesh('neck', skin, neck.points, neck.index));
   }
@@ -708,7 +735,7 @@ export class LipSyncHead {
     // A cap over the skull whose lower edge (the hairline) is a smooth curve: high on the
     // forehead, above the ears at the sides, low at the nape. It thins to nothing at the edge.
     const { points, index } = grid(Math.round(160 * detail), Math.round(60 * detail), (u, v) => {
-      const theta = u * Math.PI * 2;
+      const theta = Math.PI * (2 * u + 1); // seam at the back, out of sight
       const back = (1 - Math.cos(theta)) / 2;
       const hairline = 0.92 + 1.08 * back ** 1.4 + 0.05 * Math.cos(theta * 6) * (1 - back);
       const phi = v * hairline;
