@@ -16,13 +16,17 @@ const width = 400;
 const height = 480;
 const canvas = document.createElement('canvas');
 document.body.append(canvas);
-const renderer = new WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+const renderer = new WebGLRenderer({
+  canvas,
+  antialias: new URLSearchParams(location.search).get('antialias') !== '0',
+  preserveDrawingBuffer: true,
+});
 renderer.setPixelRatio(1);
 renderer.setSize(width * 4, height, false);
 const scene = new Scene();
 scene.background = new Color('#e9e4dc');
 scene.add(createHeadLights());
-const head = createHead();
+const head = createHead({ detail: Number(new URLSearchParams(location.search).get('detail') ?? '1') });
 head.idle = false;
 scene.add(head.root);
 const hidden = new URLSearchParams(location.search).get('hide');
@@ -59,4 +63,37 @@ function render(): Record<string, string> {
   return out;
 }
 
-(window as unknown as { renderFig2: typeof render }).renderFig2 = render;
+/**
+ * Renders the idling, speaking head at 640×480 for `seconds` of wall time, as fast as the
+ * browser's frame loop allows, and returns the frames per second it reached.
+ */
+async function measureFps(seconds: number): Promise<number> {
+  renderer.setScissorTest(false);
+  renderer.setSize(640, 480, false);
+  renderer.setViewport(0, 0, 640, 480);
+  camera.aspect = 640 / 480;
+  camera.updateProjectionMatrix();
+  head.idle = true;
+  const weights: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+  let frames = 0;
+  const start = performance.now();
+  let last = start;
+  await new Promise<void>((resolve) => {
+    const frame = (now: number) => {
+      const t = (now - start) / 1000;
+      weights.mouthOpen = 0.5 + 0.5 * Math.sin(t * 9);
+      weights.kiss = 0.5 + 0.5 * Math.sin(t * 3.1);
+      applier.apply(weights);
+      head.update((now - last) / 1000);
+      last = now;
+      renderer.render(scene, camera);
+      frames++;
+      if (now - start < seconds * 1000) requestAnimationFrame(frame);
+      else resolve();
+    };
+    requestAnimationFrame(frame);
+  });
+  return frames / ((performance.now() - start) / 1000);
+}
+
+Object.assign(globalThis, { renderFig2: render, measureFps });

@@ -2,6 +2,7 @@
 // headless Chromium with a software WebGL (SwiftShader), through the real MorphTargetApplier.
 // Usage: node scripts/render-fig2.mjs [--rig paper|arkit] [--view front|side|close] [--out DIR] [--prefix NAME]
 //   [--hide MESH,MESH] (hides meshes by name, to inspect what lies under the skin)
+//   [--fps SECONDS] (then measures the frame rate of the live head at 640x480 in this browser)
 import { Buffer } from 'node:buffer';
 import { build } from 'esbuild';
 import { mkdirSync, writeFileSync } from 'node:fs';
@@ -19,6 +20,8 @@ const view = option('view', 'front');
 const outDir = option('out', join(root, 'docs'));
 const prefix = option('prefix', 'fig2');
 const hide = option('hide', '');
+const fpsSeconds = Number(option('fps', '0'));
+const detail = option('detail', '1');
 
 // The helpers are TypeScript: bundle them for Node once so this script can reuse them.
 // Kept two folders deep, as test/helpers/ is, so the helpers' repository root still resolves.
@@ -47,7 +50,9 @@ try {
   const errors = [];
   page.on('pageerror', (error) => errors.push(error.message));
   page.on('console', (message) => message.type() === 'error' && errors.push(message.text()));
-  await page.goto(`${server.origin}/fig2.html?rig=${rig}&view=${view}&hide=${hide}`);
+  await page.goto(
+    `${server.origin}/fig2.html?rig=${rig}&view=${view}&hide=${hide}&detail=${detail}&antialias=${fpsSeconds > 0 ? 0 : 1}`,
+  );
   await page.waitForFunction(() => 'renderFig2' in globalThis, null, { timeout: 60_000 });
   const started = Date.now();
   const images = await page.evaluate(() => globalThis.renderFig2());
@@ -60,6 +65,12 @@ try {
     process.stderr.write(`wrote ${file}\n`);
   }
   process.stderr.write(`rendered four states in ${seconds.toFixed(2)} s\n`);
+  if (fpsSeconds > 0) {
+    const fps = await page.evaluate((s) => globalThis.measureFps(s), fpsSeconds);
+    process.stderr.write(
+      `head at 640x480, idle and lip-sync running: ${fps.toFixed(1)} frames/s over ${fpsSeconds} s\n`,
+    );
+  }
 } catch (error) {
   process.stderr.write(`lipsync-live: render-fig2 failed: ${error instanceof Error ? error.message : String(error)}\n`);
   process.exitCode = 1;

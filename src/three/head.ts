@@ -604,37 +604,78 @@ function vertexNormals(positions: Float32Array, index: readonly number[]): Float
   return normals;
 }
 
-/** Builds a mesh whose morph targets are the head's mouth shapes. */
-function morphMesh(part: Part): Mesh {
-  const geometry = new BufferGeometry();
+/** Copies the listed vertices of an xyz array into a new compact array. */
+function gather(values: Float32Array, vertices: readonly number[]): Float32Array {
+  const out = new Float32Array(vertices.length * 3);
+  vertices.forEach((vertex, i) => out.set(values.subarray(vertex * 3, vertex * 3 + 3), i * 3));
+  return out;
+}
+
+/**
+ * Builds the meshes of one part: a mesh with the mouth morph targets over the triangles that
+ * move in some target, and (when any triangle never moves) a plain mesh for the rest. Most of
+ * the skull never moves; keeping it out of the morphed mesh spares the vertex shader most of
+ * its per-target work. Normals come from the whole part, so the two meshes meet without a seam.
+ */
+function morphMeshes(part: Part): { morphed: Mesh; still: Mesh | null } {
   const rest = part.positions(REST);
   const restNormals = vertexNormals(rest, part.index);
-  geometry.setAttribute('position', new BufferAttribute(rest, 3));
-  geometry.setAttribute('normal', new BufferAttribute(restNormals, 3));
-  geometry.setIndex([...part.index]);
-  const positionTargets: BufferAttribute[] = [];
-  const normalTargets: BufferAttribute[] = [];
+  const positionDeltas: Float32Array[] = [];
+  const normalDeltas: Float32Array[] = [];
+  const moving = new Uint8Array(rest.length / 3);
   for (const name of HEAD_MORPH_TARGET_NAMES) {
     const shaped = part.positions({ ...REST, ...HEAD_MORPH_TARGETS[name] });
     const normals = vertexNormals(shaped, part.index);
     for (let i = 0; i < rest.length; i++) {
       shaped[i] = (shaped[i] as number) - (rest[i] as number);
       normals[i] = (normals[i] as number) - (restNormals[i] as number);
+      if (Math.abs(shaped[i] as number) > 1e-6 || Math.abs(normals[i] as number) > 1e-4) moving[(i / 3) | 0] = 1;
     }
-    const positionAttribute = new BufferAttribute(shaped, 3);
-    positionAttribute.name = name;
-    const normalAttribute = new BufferAttribute(normals, 3);
-    normalAttribute.name = name;
-    positionTargets.push(positionAttribute);
-    normalTargets.push(normalAttribute);
+    positionDeltas.push(shaped);
+    normalDeltas.push(normals);
   }
-  geometry.morphAttributes['position'] = positionTargets;
-  geometry.morphAttributes['normal'] = normalTargets;
-  geometry.morphTargetsRelative = true;
-  const mesh = new Mesh(geometry, part.material);
-  mesh.name = part.name;
-  mesh.updateMorphTargets();
-  return mesh;
+  const build = (triangles: number[], withMorphs: boolean, name: string): Mesh => {
+    const remap = new Map<number, number>();
+    const vertices: number[] = [];
+    const index = triangles.map((vertex) => {
+      let local = remap.get(vertex);
+      if (local === undefined) {
+        local = vertices.length;
+        remap.set(vertex, local);
+        vertices.push(vertex);
+      }
+      return local;
+    });
+    const geometry = new BufferGeometry();
+    geometry.setAttribute('position', new BufferAttribute(gather(rest, vertices), 3));
+    geometry.setAttribute('normal', new BufferAttribute(gather(restNormals, vertices), 3));
+    geometry.setIndex(index);
+    if (withMorphs) {
+      const attributes = (deltas: Float32Array[]) =>
+        deltas.map((delta, target) => {
+          const compact = new BufferAttribute(gather(delta, vertices), 3);
+          compact.name = HEAD_MORPH_TARGET_NAMES[target] as string;
+          return compact;
+        });
+      geometry.morphAttributes['position'] = attributes(positionDeltas);
+      geometry.morphAttributes['normal'] = attributes(normalDeltas);
+      geometry.morphTargetsRelative = true;
+    }
+    const mesh = new Mesh(geometry, part.material);
+    mesh.name = name;
+    if (withMorphs) mesh.updateMorphTargets();
+    return mesh;
+  };
+  const movingTriangles: number[] = [];
+  const stillTriangles: number[] = [];
+  for (let i = 0; i < part.index.length; i += 3) {
+    const corners = [part.index[i], part.index[i + 1], part.index[i + 2]] as [number, number, number];
+    (corners.some((vertex) => moving[vertex]) ? movingTriangles : stillTriangles).push(...corners);
+  }
+  return {
+    morphed: build(movingTriangles, true, part.name),
+    still: stillTriangles.length ? build(stillTriangles, false, `${part.name}Still`) : null,
+  };
 }
 
 /** A small deterministic pseudo-random generator (mulberry32) so the idle motion repeats for a seed. */
@@ -711,9 +752,13 @@ export class LipSyncHead {
     this.pivot.add(head);
 
     this.morphMeshes = [skinPart(skin, detail), lipsPart(lips, detail), teethPart(teeth), tonguePart(tongue)].map(
-      morphMesh,
+      (part) => {
+        const { morphed, still } = morphMeshes(part);
+        head.add(morphed);
+        if (still) head.add(still);
+        return morphed;
+      },
     );
-    head.add(...this.morphMeshes);
     const inside = mouthInteriorPoints();
     head.add(staticMesh('mouthInterior', interior, inside.points, inside.index));
 
