@@ -151,7 +151,7 @@ function featureRelief(x: number, y: number): number {
     0.055 * gauss(ax - EYE_X, 0.1, y - EYE_Y, 0.08) +
     0.035 * gauss(ax - 0.36, 0.12, y + 0.05, 0.12) +
     0.06 * gauss(x, 0.24, y - MOUTH_Y, 0.16) +
-    0.05 * gauss(x, 0.13, y + 0.82, 0.09) -
+    0.05 * gauss(x, 0.17, y + 0.82, 0.09) -
     0.015 * gauss(x, 0.12, y + 0.655, 0.03) -
     0.006 * gauss(x, 0.02, y + 0.34, 0.05)
   );
@@ -160,7 +160,7 @@ function featureRelief(x: number, y: number): number {
 /** The skin surface point in the unit-sphere direction (dx, dy, dz). */
 function skullPoint(dx: number, dy: number, dz: number): Vec3 {
   const lower = smoothstep(0.15, -0.95, dy);
-  let x = 0.76 * dx * (1 - 0.2 * lower);
+  let x = 0.76 * dx * (1 - 0.14 * lower);
   const y = 1.0 * dy;
   let z = 0.86 * dz * (1 - 0.04 * lower);
   if (dz > 0) z -= 0.08 * dz ** 3;
@@ -499,7 +499,15 @@ function lipsPart(material: Material, detail: number): Part {
           const s = -1 + 2 * u;
           const t = -v * Math.PI * 2;
           const section = lipSection(piece.upper, s, P);
-          const p: Vec3 = [section.x, section.cy + section.rv * Math.sin(t), section.cz + section.rz * Math.cos(t)];
+          const top = piece.upper ? Math.max(0, Math.sin(t)) : 0;
+          // The cupid's bow: a dip at the middle of the upper lip's border between two peaks.
+          const bow =
+            top * (0.007 * Math.exp(-(((Math.abs(s) - 0.16) / 0.1) ** 2)) - 0.006 * Math.exp(-((s / 0.07) ** 2)));
+          const p: Vec3 = [
+            section.x,
+            section.cy + section.rv * Math.sin(t) + bow,
+            section.cz + section.rz * Math.cos(t),
+          ];
           if (!piece.upper) rotateJaw(p, P.jaw * lowerLipJawShare(s, MOUTH_Y));
           out.set(p, offset);
           offset += 3;
@@ -691,7 +699,7 @@ function seededRandom(seed: number): () => number {
 }
 
 const BLINK_SECONDS = 0.16;
-const LID_OPEN_ANGLE = -0.32;
+const LID_OPEN_ANGLE = -0.14;
 const LID_CLOSED_ANGLE = 1.15;
 
 /**
@@ -770,7 +778,7 @@ export class LipSyncHead {
     }
     const neck = grid(48, 8, (u, v) => {
       const theta = Math.PI * (2 * u + 1); // seam at the back, out of sight
-      const radius = 0.34 + 0.06 * v;
+      const radius = 0.38 + 0.08 * v;
       return [radius * Math.sin(theta), -0.7 - 0.9 * v, -0.24 + radius * 0.95 * Math.cos(theta)];
     });
     this.root.add(staticMesh('neck', skin, neck.points, neck.index));
@@ -864,7 +872,7 @@ export class LipSyncHead {
     const rim = grid(48, 6, (u, v) => {
       const theta = u * Math.PI * 2;
       const tube = v * Math.PI * 2;
-      const radius = EYE_RADIUS + 0.006 + 0.006 * Math.cos(tube);
+      const radius = EYE_RADIUS + 0.006 + 0.008 * Math.cos(tube);
       const phi = 1.45 + 0.008 * Math.sin(tube) * 2;
       return [
         radius * Math.sin(phi) * Math.cos(theta),
