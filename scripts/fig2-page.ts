@@ -37,8 +37,11 @@ const camera = new PerspectiveCamera(22, width / height, 0.1, 50);
 const view = new URLSearchParams(location.search).get('view') ?? 'front';
 if (view === 'side') camera.position.set(5.2, -0.1, 3.4);
 else if (view === 'close') camera.position.set(0, -0.4, 3.2);
+else if (view === 'eyes') camera.position.set(0, 0.15, 2.6);
 else camera.position.set(0, -0.05, 6.6);
-camera.lookAt(0, view === 'close' ? -0.45 : -0.12, 0);
+camera.lookAt(0, view === 'close' ? -0.45 : view === 'eyes' ? 0.15 : -0.12, 0);
+const closed = new URLSearchParams(location.search).get('eyesClosed');
+if (closed) head.setEyesClosed(Number(closed));
 
 /** Renders all four states side by side and returns the PNG data URLs: one per state and the strip. */
 function render(): Record<string, string> {

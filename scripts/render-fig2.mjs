@@ -1,6 +1,6 @@
 // Renders the built-in head in the four states of the paper's Fig. 2 to docs/fig2-*.png, in
 // headless Chromium with a software WebGL (SwiftShader), through the real MorphTargetApplier.
-// Usage: node scripts/render-fig2.mjs [--rig paper|arkit] [--view front|side|close] [--out DIR] [--prefix NAME]
+// Usage: node scripts/render-fig2.mjs [--rig paper|arkit] [--view front|side|close|eyes] [--eyes-closed 0..1] [--out DIR] [--prefix NAME]
 //   [--hide MESH,MESH] (hides meshes by name, to inspect what lies under the skin)
 //   [--fps SECONDS] (then measures the frame rate of the live head at 640x480 in this browser)
 import { Buffer } from 'node:buffer';
@@ -22,6 +22,7 @@ const prefix = option('prefix', 'fig2');
 const hide = option('hide', '');
 const fpsSeconds = Number(option('fps', '0'));
 const detail = option('detail', '1');
+const eyesClosed = option('eyes-closed', '');
 
 // The helpers are TypeScript: bundle them for Node once so this script can reuse them.
 // Kept two folders deep, as test/helpers/ is, so the helpers' repository root still resolves.
@@ -51,7 +52,7 @@ try {
   page.on('pageerror', (error) => errors.push(error.message));
   page.on('console', (message) => message.type() === 'error' && errors.push(message.text()));
   await page.goto(
-    `${server.origin}/fig2.html?rig=${rig}&view=${view}&hide=${hide}&detail=${detail}&antialias=${fpsSeconds > 0 ? 0 : 1}`,
+    `${server.origin}/fig2.html?rig=${rig}&view=${view}&hide=${hide}&detail=${detail}&antialias=${fpsSeconds > 0 ? 0 : 1}&eyesClosed=${eyesClosed}`,
   );
   await page.waitForFunction(() => 'renderFig2' in globalThis, null, { timeout: 60_000 });
   const started = Date.now();

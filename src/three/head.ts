@@ -394,9 +394,6 @@ function standard(color: string | number, roughness: number, extra: Partial<Mesh
 function skinPart(material: Material, detail: number): Part {
   const mouthHoleHalfWidth = MOUTH_HALF_WIDTH * 0.97;
   const mouthHoleHalfHeight = 0.018;
-  const inEyeHole = (p: Vec3) =>
-    p[2] > 0.2 &&
-    ((Math.abs(p[0]) - EYE_X) / 0.092) ** 2 + ((p[1] - EYE_Y - 0.004) / (0.045 - 0.01 * Math.abs(p[0]) - 0)) ** 2 < 1;
   const inMouthHole = (p: Vec3) =>
     // A blunt-ended (superelliptic) slit, so no thin skin spikes remain at the corners to stretch when the jaw opens.
     p[2] > 0.2 && (p[0] / mouthHoleHalfWidth) ** 4 + ((p[1] - MOUTH_Y) / mouthHoleHalfHeight) ** 2 < 1;
@@ -410,7 +407,7 @@ function skinPart(material: Material, detail: number): Part {
     },
     (a, b, c) => {
       const centroid: Vec3 = [(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3];
-      return !inMouthHole(centroid) && !inEyeHole(centroid);
+      return !inMouthHole(centroid);
     },
   );
   const jaw = points.map((p) => skinJawWeight(p[0], p[1], p[2]));
@@ -699,7 +696,7 @@ function seededRandom(seed: number): () => number {
 }
 
 const BLINK_SECONDS = 0.16;
-const LID_OPEN_ANGLE = -0.14;
+const LID_OPEN_ANGLE = -0.3;
 const LID_CLOSED_ANGLE = 1.15;
 
 /**
@@ -832,7 +829,8 @@ export class LipSyncHead {
     const eye = new Group();
     eye.name = side > 0 ? 'eyeLeft' : 'eyeRight';
     const surface = frontSurfaceZ(side * EYE_X, EYE_Y);
-    eye.position.set(side * EYE_X, EYE_Y, surface - EYE_RADIUS + 0.012);
+    // The eyeball pokes through the skin of the socket; the depth test draws their meeting as a smooth outline.
+    eye.position.set(side * EYE_X, EYE_Y, surface - EYE_RADIUS + 0.034);
     const ball = new Group();
     const cap = (radius: number, angle: number, material: Material, name: string) => {
       const { points, index } = grid(32, 10, (u, v) => {
@@ -868,7 +866,8 @@ export class LipSyncHead {
         radius * Math.sin(phi) * Math.sin(theta),
       ];
     });
-    lid.add(staticMesh('eyelid', skin, lidShell.points, lidShell.index));
+    const outward = lidShell.index.map((_, i, all) => all[i - (i % 3) + (2 - (i % 3))] as number);
+    lid.add(staticMesh('eyelid', skin, lidShell.points, outward));
     const rim = grid(48, 6, (u, v) => {
       const theta = u * Math.PI * 2;
       const tube = v * Math.PI * 2;

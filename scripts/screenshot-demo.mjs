@@ -1,0 +1,82 @@
+// Screenshots of the demo page while the fake microphone plays the bundled speech sample:
+// docs/demo.png (1100×760) and docs/demo-phone.png (390×844), in headless Chromium.
+// Usage: node scripts/screenshot-demo.mjs [--out DIR] [--seconds N]
+import { build as bundleForNode } from 'esbuild';
+import { build } from 'vite';
+import { mkdirSync, readFileSync, readdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const root = fileURLToPath(new URL('..', import.meta.url));
+const args = process.argv.slice(2);
+const option = (name, fallback) => {
+  const at = args.indexOf(`--${name}`);
+  return at >= 0 && args[at + 1] ? args[at + 1] : fallback;
+};
+const outDir = option('out', join(root, 'docs'));
+const seconds = Number(option('seconds', '5'));
+
+// Kept two folders deep, as test/helpers/ is, so the helpers' repository root still resolves.
+const helpers = join(root, '.tmp', 'helpers', 'browser.mjs');
+await bundleForNode({
+  entryPoints: [join(root, 'test/helpers/browser.ts')],
+  bundle: true,
+  platform: 'node',
+  format: 'esm',
+  packages: 'external',
+  outfile: helpers,
+  logLevel: 'silent',
+});
+const { launchChromium, startServer } = await import(helpers);
+
+await build({ configFile: join(root, 'demo/vite.config.ts'), logLevel: 'silent' });
+const server = await startServer();
+server.route('/favicon.ico', '', 'image/x-icon');
+// Route the built files with their content types (the helper's static server knows no .css).
+const types = {
+  '.html': 'text/html; charset=utf-8',
+  '.js': 'text/javascript',
+  '.css': 'text/css',
+  '.wav': 'audio/wav',
+};
+const builtDir = join(root, '.tmp/demo-build');
+for (const file of readdirSync(builtDir, { recursive: true, withFileTypes: true })) {
+  if (!file.isFile()) continue;
+  const path = join(file.parentPath, file.name);
+  const type = types[file.name.slice(file.name.lastIndexOf('.'))] ?? 'application/octet-stream';
+  server.route(`/demo/${path.slice(builtDir.length + 1)}`, readFileSync(path), type);
+}
+const browser = await launchChromium([
+  '--use-angle=swiftshader',
+  '--enable-unsafe-swiftshader',
+  `--use-file-for-fake-audio-capture=${join(root, 'test/fixtures/speech-48000.wav')}`,
+]);
+try {
+  mkdirSync(outDir, { recursive: true });
+  for (const [name, viewport] of [
+    ['demo', { width: 1100, height: 760 }],
+    ['demo-phone', { width: 390, height: 844 }],
+  ]) {
+    const page = await browser.newPage({ viewport });
+    const errors = [];
+    page.on('pageerror', (error) => errors.push(error.message));
+    page.on('console', (message) => message.type() === 'error' && errors.push(message.text()));
+    await page.goto(`${server.origin}/demo/index.html`);
+    await page.waitForFunction(() => 'lipsyncDemo' in globalThis, null, { timeout: 60_000 });
+    await page.click('#mic');
+    await page.waitForTimeout(seconds * 1000);
+    if (errors.length) throw new Error(errors.join('\n'));
+    const file = join(outDir, `${name}.png`);
+    await page.screenshot({ path: file, fullPage: name === 'demo-phone' });
+    process.stderr.write(`wrote ${file}\n`);
+    await page.close();
+  }
+} catch (error) {
+  process.stderr.write(
+    `lipsync-live: screenshot-demo failed: ${error instanceof Error ? error.message : String(error)}\n`,
+  );
+  process.exitCode = 1;
+} finally {
+  await browser.close();
+  await server.close();
+}
