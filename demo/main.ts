@@ -111,9 +111,13 @@ function showPreset(name: PresetName): void {
   showSliderValues();
 }
 function showSliderValues(): void {
-  element('sensitivity-value').textContent = `${Number(sliders.sensitivity.value).toFixed(2)} (dimensionless)`;
-  element('smoothing-value').textContent = `${Number(sliders.smoothing.value).toFixed(2)} per frame`;
-  element('vocalTract-value').textContent = `${Number(sliders.vocalTract.value).toFixed(2)} × band edges`;
+  const preset = PRESETS[presetSelect.value as PresetName];
+  element('sensitivity-value').textContent =
+    `${Number(sliders.sensitivity.value).toFixed(2)} (dimensionless; preset ${preset.sensitivity})`;
+  element('smoothing-value').textContent =
+    `${Number(sliders.smoothing.value).toFixed(2)} per analysis frame (preset ${preset.smoothing})`;
+  element('vocalTract-value').textContent =
+    `${Number(sliders.vocalTract.value).toFixed(2)} × band edges (preset ${preset.vocalTract})`;
 }
 function currentOptions() {
   return {
@@ -143,7 +147,14 @@ function applyOptions(): void {
   }
 }
 
+/** Sums of the weights over the frames since the last reset, for the browser tests' hook. */
+const totals = { kiss: 0, lipsClosed: 0, mouthOpen: 0, frames: 0 };
+
 function onFrame(frame: Readonly<LipSyncFrame>): void {
+  totals.kiss += frame.kiss;
+  totals.lipsClosed += frame.lipsClosed;
+  totals.mouthOpen += frame.mouthOpen;
+  totals.frames++;
   latest.time = frame.time;
   latest.kiss = frame.kiss;
   latest.lipsClosed = frame.lipsClosed;
@@ -184,6 +195,10 @@ function stop(): void {
   stopSource?.();
   stopSource = null;
   engine?.reset();
+  // With no audio there is nothing to say: the mouth rests.
+  latest.kiss = 0;
+  latest.lipsClosed = 0;
+  latest.mouthOpen = 0;
 }
 
 async function useMicrophone(): Promise<void> {
@@ -243,13 +258,20 @@ async function play(bytes: ArrayBuffer, label: string): Promise<void> {
   const source = ctx.createBufferSource();
   source.buffer = buffer;
   source.connect(node);
-  source.connect(ctx.destination);
+  // Visual lead: the analysis sees each sample half a window plus the audio→page hop late, so the
+  // sound is delayed by that much and the lips move with it rather than after it.
+  const lead = ctx.createDelay(1);
+  if (element<HTMLInputElement>('lead').checked && engine) {
+    lead.delayTime.value = Math.min(1, engine.options.fftSize / ctx.sampleRate / 2 + Math.max(0, messageDelay));
+  }
+  source.connect(lead).connect(ctx.destination);
   source.start();
   source.onended = () => report(`Finished ${label}.`);
   stopSource = () => {
     source.onended = null;
     source.stop();
     source.disconnect();
+    lead.disconnect();
   };
   report(`Playing ${label} (${buffer.duration.toFixed(1)} s).`);
 }
@@ -461,5 +483,17 @@ Object.assign(globalThis, {
       return index === undefined ? Number.NaN : (mesh?.morphTargetInfluences?.[index] ?? Number.NaN);
     },
     rig: () => element('rig').textContent,
+    /** Mean weights over every analysis frame since the last call (audio time, not display frames). */
+    takeMeans() {
+      const frames = Math.max(1, totals.frames);
+      const means = {
+        kiss: totals.kiss / frames,
+        lipsClosed: totals.lipsClosed / frames,
+        mouthOpen: totals.mouthOpen / frames,
+        frames: totals.frames,
+      };
+      totals.kiss = totals.lipsClosed = totals.mouthOpen = totals.frames = 0;
+      return means;
+    },
   },
 });

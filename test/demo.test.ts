@@ -5,8 +5,15 @@ import type { Browser, Page } from 'playwright-core';
 import { build } from 'vite';
 import { REPO_ROOT, launchChromium, startServer, type TestServer } from './helpers/browser.js';
 
+interface Means {
+  kiss: number;
+  lipsClosed: number;
+  mouthOpen: number;
+  frames: number;
+}
 interface DemoHook {
   weights(): { kiss: number; lipsClosed: number; mouthOpen: number };
+  takeMeans(): Means;
   influence(name: string): number;
   rig(): string;
 }
@@ -67,14 +74,17 @@ const hook = <T>(body: (demo: DemoHook) => T) =>
 async function watch(seconds: number) {
   const open: number[] = [];
   const weights: number[] = [];
+  const lips: number[] = [];
   const end = Date.now() + seconds * 1000;
   while (Date.now() < end) {
     open.push(await hook((demo) => demo.influence('mouthOpen')));
-    weights.push(await hook((demo) => demo.weights().mouthOpen));
+    const frame = await hook((demo) => demo.weights());
+    weights.push(frame.mouthOpen);
+    lips.push(frame.lipsClosed);
     await new Promise((resolve) => setTimeout(resolve, 100));
   }
-  const mean = weights.reduce((sum, value) => sum + value, 0) / weights.length;
-  return { open, mean, max: Math.max(...open), min: Math.min(...open) };
+  const average = (values: number[]) => values.reduce((sum, value) => sum + value, 0) / values.length;
+  return { open, mean: average(weights), lipsMean: average(lips), max: Math.max(...open), min: Math.min(...open) };
 }
 
 describe('demo page in Chromium', () => {
@@ -105,20 +115,48 @@ describe('demo page in Chromium', () => {
     expect(await page.textContent('#level')).toMatch(/dBFS/);
   }, 60_000);
 
-  it('changing the sensitivity δ changes the weights', async () => {
-    const setSensitivity = (value: number) =>
-      page.evaluate((v) => {
-        const slider = document.getElementById('sensitivity') as HTMLInputElement;
+  /** Sets a slider, lets the change settle, then returns the mean weights over one loop of the speech file. */
+  async function meansWith(id: string, value: number): Promise<Means> {
+    await page.evaluate(
+      ([sliderId, v]) => {
+        const slider = document.getElementById(sliderId as string) as HTMLInputElement;
         slider.value = String(v);
         slider.dispatchEvent(new Event('input'));
-      }, value);
-    await setSensitivity(0.05);
-    const low = await watch(4);
-    await setSensitivity(0.95);
-    const high = await watch(4);
-    expect(Math.abs(high.mean - low.mean)).toBeGreaterThan(0.05);
+      },
+      [id, value],
+    );
+    await new Promise((resolve) => setTimeout(resolve, 500));
+    await hook((demo) => demo.takeMeans());
+    await new Promise((resolve) => setTimeout(resolve, 4500));
+    return hook((demo) => demo.takeMeans());
+  }
+
+  it('changing the sensitivity δ changes the weights', async () => {
+    const low = await meansWith('sensitivity', 0.1);
+    const high = await meansWith('sensitivity', 0.9);
+    expect(low.frames).toBeGreaterThan(200);
+    expect(high.frames).toBeGreaterThan(200);
+    const total = (m: Means) => m.kiss + m.lipsClosed + m.mouthOpen;
+    expect(total(high) - total(low)).toBeGreaterThan(0.3);
     expect(errors).toEqual([]);
   }, 60_000);
+
+  it('changing the vocal tract γ changes the weights', async () => {
+    await meansWith('sensitivity', 0.5);
+    const short = await meansWith('vocalTract', 0.6);
+    const long = await meansWith('vocalTract', 1.4);
+    // A longer vocal tract (γ > 1) moves the top band up, past most fricative energy.
+    expect(short.lipsClosed - long.lipsClosed).toBeGreaterThan(0.1);
+    expect(errors).toEqual([]);
+  }, 60_000);
+
+  it('rests the mouth when the source stops', async () => {
+    await page.click('#stop');
+    await new Promise((resolve) => setTimeout(resolve, 500));
+    const after = await watch(1);
+    expect(after.max).toBe(0);
+    expect(await page.textContent('#status')).toBe('Stopped.');
+  });
 
   it('sent no request outside its own origin', () => {
     expect(foreignRequests).toEqual([]);
