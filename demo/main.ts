@@ -148,12 +148,15 @@ function applyOptions(): void {
 }
 
 /** Sums of the weights over the frames since the last reset, for the browser tests' hook. */
-const totals = { kiss: 0, lipsClosed: 0, mouthOpen: 0, frames: 0 };
+const totals = { kiss: 0, lipsClosed: 0, mouthOpen: 0, frames: 0, maxMouthOpen: 0 };
+/** The lowest and highest `mouthOpen` influence the head showed in rendered frames since the last reset. */
+const shown = { min: Infinity, max: -Infinity };
 
 function onFrame(frame: Readonly<LipSyncFrame>): void {
   totals.kiss += frame.kiss;
   totals.lipsClosed += frame.lipsClosed;
   totals.mouthOpen += frame.mouthOpen;
+  totals.maxMouthOpen = Math.max(totals.maxMouthOpen, frame.mouthOpen);
   totals.frames++;
   latest.time = frame.time;
   latest.kiss = frame.kiss;
@@ -179,6 +182,8 @@ async function audio(): Promise<{ context: AudioContext; tap: AudioWorkletNode }
     tap = new AudioWorkletNode(context, 'lipsync-tap', { numberOfInputs: 1, numberOfOutputs: 0 });
     const node = context;
     tap.port.onmessage = (event: MessageEvent<{ samples: Float32Array; endTime: number }>) => {
+      // Blocks still in flight from a source that was stopped are dropped.
+      if (!stopSource) return;
       messageDelay = node.currentTime - event.data.endTime;
       let sum = 0;
       for (const sample of event.data.samples) sum += sample * sample;
@@ -453,7 +458,12 @@ renderer.setAnimationLoop(() => {
   const delta = clock.getDelta();
   resize();
   applier.apply(latest);
-  if (model === head.root) head.update(delta);
+  if (model === head.root) {
+    head.update(delta);
+    const shownOpen = hookInfluence('mouthOpen');
+    shown.min = Math.min(shown.min, shownOpen);
+    shown.max = Math.max(shown.max, shownOpen);
+  }
   vrmUpdate?.(delta);
   renderer.render(scene, camera);
   drawSpectrum();
@@ -473,14 +483,23 @@ renderer.setAnimationLoop(() => {
   }
 });
 
+function hookInfluence(name: string): number {
+  const mesh = head.morphMeshes[0];
+  const index = mesh?.morphTargetDictionary?.[name];
+  return index === undefined ? Number.NaN : (mesh?.morphTargetInfluences?.[index] ?? Number.NaN);
+}
+
 /** A hook for the browser tests: the live weights and the head's influences. */
 Object.assign(globalThis, {
   lipsyncDemo: {
     weights: () => ({ kiss: latest.kiss, lipsClosed: latest.lipsClosed, mouthOpen: latest.mouthOpen }),
-    influence(name: string): number {
-      const mesh = head.morphMeshes[0];
-      const index = mesh?.morphTargetDictionary?.[name];
-      return index === undefined ? Number.NaN : (mesh?.morphTargetInfluences?.[index] ?? Number.NaN);
+    influence: hookInfluence,
+    /** The range of the head's `mouthOpen` influence over the frames rendered since the last call. */
+    takeShown() {
+      const range = { min: shown.min, max: shown.max };
+      shown.min = Infinity;
+      shown.max = -Infinity;
+      return range;
     },
     rig: () => element('rig').textContent,
     /** Mean weights over every analysis frame since the last call (audio time, not display frames). */
@@ -490,9 +509,10 @@ Object.assign(globalThis, {
         kiss: totals.kiss / frames,
         lipsClosed: totals.lipsClosed / frames,
         mouthOpen: totals.mouthOpen / frames,
+        maxMouthOpen: totals.maxMouthOpen,
         frames: totals.frames,
       };
-      totals.kiss = totals.lipsClosed = totals.mouthOpen = totals.frames = 0;
+      totals.kiss = totals.lipsClosed = totals.mouthOpen = totals.frames = totals.maxMouthOpen = 0;
       return means;
     },
   },

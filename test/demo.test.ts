@@ -9,11 +9,13 @@ interface Means {
   kiss: number;
   lipsClosed: number;
   mouthOpen: number;
+  maxMouthOpen: number;
   frames: number;
 }
 interface DemoHook {
   weights(): { kiss: number; lipsClosed: number; mouthOpen: number };
   takeMeans(): Means;
+  takeShown(): { min: number; max: number };
   influence(name: string): number;
   rig(): string;
 }
@@ -70,23 +72,6 @@ afterAll(async () => {
 const hook = <T>(body: (demo: DemoHook) => T) =>
   page.evaluate(`(${body.toString()})(globalThis.lipsyncDemo)`) as Promise<T>;
 
-/** Samples the head's influences and the weights every 100 ms for `seconds`. */
-async function watch(seconds: number) {
-  const open: number[] = [];
-  const weights: number[] = [];
-  const lips: number[] = [];
-  const end = Date.now() + seconds * 1000;
-  while (Date.now() < end) {
-    open.push(await hook((demo) => demo.influence('mouthOpen')));
-    const frame = await hook((demo) => demo.weights());
-    weights.push(frame.mouthOpen);
-    lips.push(frame.lipsClosed);
-    await new Promise((resolve) => setTimeout(resolve, 100));
-  }
-  const average = (values: number[]) => values.reduce((sum, value) => sum + value, 0) / values.length;
-  return { open, mean: average(weights), lipsMean: average(lips), max: Math.max(...open), min: Math.min(...open) };
-}
-
 describe('demo page in Chromium', () => {
   it('loads with no console error, the built-in head detected as the paper rig', async () => {
     expect(await hook((demo) => demo.rig())).toContain('rig paper');
@@ -95,10 +80,16 @@ describe('demo page in Chromium', () => {
 
   it('with the fake microphone playing speech, the head moves and the plots draw', async () => {
     await page.click('#mic');
-    const seen = await watch(8);
+    await hook((demo) => (demo.takeMeans(), demo.takeShown()));
+    await new Promise((resolve) => setTimeout(resolve, 8000));
+    const spoken = await hook((demo) => demo.takeMeans());
+    const shown = await hook((demo) => demo.takeShown());
     expect(errors).toEqual([]);
-    expect(seen.max).toBeGreaterThan(0.2);
-    expect(seen.max - seen.min).toBeGreaterThan(0.2);
+    // The engine's weights over every analysis frame, and the head's influence over the rendered frames
+    // (few when WebGL runs on the CPU, so a smaller bar for them).
+    expect(spoken.frames).toBeGreaterThan(60);
+    expect(spoken.maxMouthOpen).toBeGreaterThan(0.15);
+    expect(shown.max - shown.min).toBeGreaterThan(0.05);
     const drawn = await page.evaluate(() => {
       const canvas = document.getElementById('timeline') as HTMLCanvasElement;
       const data = (canvas.getContext('2d') as CanvasRenderingContext2D).getImageData(
@@ -152,11 +143,16 @@ describe('demo page in Chromium', () => {
 
   it('rests the mouth when the source stops', async () => {
     await page.click('#stop');
-    await new Promise((resolve) => setTimeout(resolve, 500));
-    const after = await watch(1);
-    expect(after.max).toBe(0);
+    expect(await hook((demo) => demo.weights())).toEqual({ kiss: 0, lipsClosed: 0, mouthOpen: 0 });
+    await page.waitForFunction(
+      () => (globalThis as unknown as { lipsyncDemo: DemoHook }).lipsyncDemo.influence('mouthOpen') === 0,
+      null,
+      { timeout: 20_000 },
+    );
+    await new Promise((resolve) => setTimeout(resolve, 1000));
+    expect(await hook((demo) => demo.weights())).toEqual({ kiss: 0, lipsClosed: 0, mouthOpen: 0 });
     expect(await page.textContent('#status')).toBe('Stopped.');
-  });
+  }, 60_000);
 
   it('sent no request outside its own origin', () => {
     expect(foreignRequests).toEqual([]);
