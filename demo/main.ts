@@ -14,6 +14,7 @@ import {
   type LipSyncFrame,
   type PresetName,
 } from '../src/core/index.js';
+import { DEFAULT_MODEL_TUNING } from '../src/core/default-model.js';
 import {
   createApplier,
   createHead,
@@ -141,11 +142,19 @@ function applyOptions(): void {
   if (!engine) return;
   try {
     engine.setOptions(currentOptions());
-    bandEdges = PRESETS[presetSelect.value as PresetName].bandEdges;
+    bandEdges = bandEdgesOf(presetSelect.value as PresetName);
   } catch (error) {
     reportError(error);
   }
 }
+
+/** The band edges a preset's model analyses, in Hz at γ = 1 (the default model has bands of its own). */
+function bandEdgesOf(name: PresetName): readonly number[] {
+  if (PRESETS[name].model !== 'default') return PRESETS[name].bandEdges;
+  const { openBand, lowBand, highBand, fricativeBand } = DEFAULT_MODEL_TUNING;
+  return [...new Set([...openBand, ...lowBand, ...highBand, ...fricativeBand])].sort((a, b) => a - b);
+}
+bandEdges = bandEdgesOf(presetSelect.value as PresetName);
 
 /** Sums of the weights over the frames since the last reset, for the browser tests' hook. */
 const totals = { kiss: 0, lipsClosed: 0, mouthOpen: 0, frames: 0, maxMouthOpen: 0 };
@@ -267,7 +276,11 @@ async function play(bytes: ArrayBuffer, label: string): Promise<void> {
   // sound is delayed by that much and the lips move with it rather than after it.
   const lead = ctx.createDelay(1);
   if (element<HTMLInputElement>('lead').checked && engine) {
-    lead.delayTime.value = Math.min(1, engine.options.fftSize / ctx.sampleRate / 2 + Math.max(0, messageDelay));
+    const halfWindow =
+      engine.options.model === 'default'
+        ? DEFAULT_MODEL_TUNING.windowMs / 2000
+        : engine.options.fftSize / ctx.sampleRate / 2;
+    lead.delayTime.value = Math.min(1, halfWindow + Math.max(0, messageDelay));
   }
   source.connect(lead).connect(ctx.destination);
   source.start();
@@ -410,8 +423,11 @@ function drawSpectrum(): void {
     const binHz = engine.sampleRate / 2 / spectrumLength;
     const bins = Math.min(spectrumLength, Math.floor(SPECTRUM_MAX_HZ / binHz));
     c.fillStyle = '#7fc8a9';
+    // The paper's model gives Ŷ[k] in [0, 1]; the default model a power spectrum in dB, drawn over −100…0 dB.
+    const inDecibels = PRESETS[presetSelect.value as PresetName].model === 'default';
     for (let k = 0; k < bins; k++) {
-      const value = Math.min(1, Math.max(0, spectrum[k] as number));
+      const raw = spectrum[k] as number;
+      const value = Math.min(1, Math.max(0, inDecibels ? (raw + 100) / 100 : raw));
       const x = (k / bins) * width;
       c.fillRect(x, height * (1 - value), Math.max(1, width / bins), height * value);
     }
@@ -475,7 +491,10 @@ renderer.setAnimationLoop(() => {
     framesThisSecond = 0;
     secondStart = now;
     if (engine) {
-      const windowMs = (engine.options.fftSize / engine.sampleRate / 2) * 1000;
+      const windowMs =
+        engine.options.model === 'default'
+          ? DEFAULT_MODEL_TUNING.windowMs / 2
+          : (engine.options.fftSize / engine.sampleRate / 2) * 1000;
       element('latency').textContent =
         `${(messageDelay * 1000 + windowMs).toFixed(0)} ms (audio→page ${(messageDelay * 1000).toFixed(0)} ms + half window ${windowMs.toFixed(0)} ms)`;
       element('level').textContent = inputRms > 0 ? `${(20 * Math.log10(inputRms)).toFixed(0)} dBFS` : 'silence';

@@ -122,7 +122,8 @@ describe('demo page in Chromium', () => {
     return hook((demo) => demo.takeMeans());
   }
 
-  it('changing the sensitivity δ changes the weights', async () => {
+  it('changing the sensitivity δ changes the weights (paper preset)', async () => {
+    await page.selectOption('#preset', 'paper');
     const low = await meansWith('sensitivity', 0.1);
     const high = await meansWith('sensitivity', 0.9);
     expect(low.frames).toBeGreaterThan(200);
