@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
 # One-time set-up of a fresh Debian 12 machine (run as root, or with sudo available):
-# system packages for the browser tests, the speech fixtures and the corpus builder, then npm ci.
+# system packages for the browser tests, the speech fixtures, the corpus builder and Blender's Python module,
+# then npm ci, then a Python virtual environment in python/.venv with the twin, pytest and bpy.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-APT_PACKAGES=(chromium espeak-ng sox festival festvox-us-slt-hts)
+APT_PACKAGES=(
+  chromium espeak-ng sox festival festvox-us-slt-hts
+  python3-venv
+  # shared libraries that the bpy wheel (Blender as a Python module) links against
+  libgl1 libsm6 libice6 libx11-6 libxext6 libxfixes3 libxi6 libxkbcommon0 libxrender1
+)
 
 missing=()
 for package in "${APT_PACKAGES[@]}"; do
@@ -19,3 +25,14 @@ if [ "${#missing[@]}" -gt 0 ]; then
 fi
 
 npm ci --no-audit --no-fund >&2
+
+# The Python twin's tests; bpy (about 300 MB) lets the Blender add-on be tested in real Blender. It exists
+# only for the Python version Blender ships with (3.11 for bpy 5.0), so it is skipped, with a note, elsewhere.
+if [ ! -x python/.venv/bin/python ]; then
+  python3 -m venv python/.venv
+fi
+python/.venv/bin/python -m pip install --quiet --disable-pip-version-check -e 'python[test]' >&2
+if ! python/.venv/bin/python -c 'import bpy' >/dev/null 2>&1; then
+  python/.venv/bin/python -m pip install --quiet --disable-pip-version-check bpy >&2 \
+    || echo "setup: bpy is not available for $(python/.venv/bin/python --version); the Blender tests will be skipped" >&2
+fi
