@@ -1,12 +1,10 @@
-// Runs every benchmark script in bench/ (each in its own process, one after the other) and prints their figures.
-import { readdirSync } from 'node:fs';
+// Runs the benchmarks (each in its own process, one after the other) and prints their figures.
 import { spawnSync } from 'node:child_process';
 
 const only = process.argv.slice(2);
-const scripts = readdirSync(new URL('./', import.meta.url))
-  .filter((name) => name.endsWith('.mjs') && name !== 'run.mjs')
-  .filter((name) => only.length === 0 || only.some((o) => name.startsWith(o)))
-  .sort();
+// The benchmark entry points; the other files in bench/ are their helpers. `npm run bench -- engine` runs one.
+const BENCHMARKS = ['engine.mjs', 'cli.mjs', 'web.mjs'];
+const scripts = BENCHMARKS.filter((name) => only.length === 0 || only.some((o) => name.startsWith(o)));
 let failed = 0;
 for (const script of scripts) {
   console.log(`\n== bench/${script}`);
