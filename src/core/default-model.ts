@@ -110,7 +110,7 @@ export class DefaultModel {
   private readonly fft: RealFft;
   private readonly window: Float64Array;
   private readonly input: Float64Array;
-  private readonly magnitudes: Float64Array;
+  private readonly power: Float64Array;
   private readonly sampleRate: number;
   private hopSeconds: number;
   private gamma = 1;
@@ -148,7 +148,7 @@ export class DefaultModel {
       this.window[n] = 0.5 - 0.5 * Math.cos((2 * Math.PI * (n + 0.5)) / this.historyLength);
     }
     this.input = new Float64Array(this.fftSize);
-    this.magnitudes = new Float64Array(this.fftSize >> 1);
+    this.power = new Float64Array(this.fftSize >> 1);
     this.processed = new Float64Array(this.fftSize >> 1);
     this.energies = new Float64Array(6);
     this.update(options, sampleRate, hopSeconds);
@@ -201,8 +201,8 @@ export class DefaultModel {
 
   private bandDb(lo: number, hi: number): number {
     let sum = 0;
-    const m = this.magnitudes;
-    for (let k = lo; k < hi; k++) sum += (m[k] as number) * (m[k] as number);
+    const power = this.power;
+    for (let k = lo; k < hi; k++) sum += power[k] as number;
     return toDb(sum) + this.trimDb;
   }
 
@@ -227,10 +227,11 @@ export class DefaultModel {
       const x = ring[i - head] as number;
       input[i] = x - x === 0 ? x * (window[i] as number) : 0;
     }
-    const m = this.magnitudes;
-    this.fft.magnitudes(input, m, this.activeBins);
-    const scale = 2 / length;
-    for (let k = 0; k < this.activeBins; k++) m[k] = (m[k] as number) * scale;
+    const power = this.power;
+    this.fft.power(input, power, this.activeBins);
+    // |2X[k]/L|²: a full-scale sine reads about 0 dB whatever the window length.
+    const scale = 4 / (length * length);
+    for (let k = 0; k < this.activeBins; k++) power[k] = (power[k] as number) * scale;
 
     const b = this.bands;
     const openDb = this.bandDb(b[0] as number, b[1] as number);
@@ -303,7 +304,7 @@ export class DefaultModel {
     e[4] = gate;
     e[5] = this.gamma;
     if (this.withSpectrum) {
-      for (let k = 0; k < m.length; k++) this.processed[k] = toDb((m[k] as number) * (m[k] as number));
+      for (let k = 0; k < power.length; k++) this.processed[k] = toDb(power[k] as number);
     }
   }
 

@@ -39,6 +39,19 @@ export class RealFft {
    * @param bins - Number of bins to write, from bin 0, at most N/2; default N/2.
    */
   magnitudes(input: Float64Array, magnitudes: Float64Array, bins = this.size >> 1): void {
+    const count = this.power(input, magnitudes, bins);
+    for (let k = 0; k < count; k++) magnitudes[k] = Math.sqrt(magnitudes[k] as number);
+  }
+
+  /**
+   * Writes |X[k]|² (unscaled) for the lowest `bins` bins, for callers that need power and not magnitude.
+   *
+   * @param input - N real samples.
+   * @param power - Output, at least `bins` long.
+   * @param bins - Number of bins to write, from bin 0, at most N/2; default N/2.
+   * @returns The number of bins written.
+   */
+  power(input: Float64Array, power: Float64Array, bins = this.size >> 1): number {
     const half = this.size >> 1;
     const z = this.packedOut;
     this.half.transform(z, input);
@@ -59,7 +72,8 @@ export class RealFft {
       const wi = -(sin[k] as number);
       const re = evenRe + wr * oddRe - wi * oddIm;
       const im = evenIm + wr * oddIm + wi * oddRe;
-      magnitudes[k] = Math.sqrt(re * re + im * im);
+      power[k] = re * re + im * im;
     }
+    return count;
   }
 }
