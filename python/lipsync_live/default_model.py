@@ -46,9 +46,8 @@ DEFAULT_MODEL_TUNING = MappingProxyType(
         "relativeGateSpanDb": 10,
         "gateLowDb": 6,
         "gateHighDb": 14,
-        "roundMeanS": 0.5,
-        "roundStartDb": 2,
-        "roundSpanDb": 8,
+        "roundStartDb": 20,
+        "roundSpanDb": 12,
         "fricativeStartDb": -10,
         "fricativeSpanDb": 15,
         "kissLevelGain": 2,
@@ -105,8 +104,7 @@ class DefaultModel:
         self.open_peak = 0.0
         self.last_gate = 0.0
         self.frames_seen = 0
-        self.round_mean = 0.0
-        self.round_mean_ready = False
+        self.saw_digital_silence = False
         self.primed = False
         self.smooth_open = 0.0
         self.smooth_kiss = 0.0
@@ -123,7 +121,6 @@ class DefaultModel:
         attack_s = release_s * tuning["attackRatio"]
         self.release_rate = 1 - math.exp(-hop_seconds / release_s) if release_s > 0 else 1
         self.attack_rate = 1 - math.exp(-hop_seconds / attack_s) if attack_s > 0 else 1
-        self.round_mean_rate = 1 - math.exp(-hop_seconds / tuning["roundMeanS"])
         self.gamma = options.vocal_tract
         bin_hz = sample_rate / self.fft_size
         last = self.fft_size >> 1
@@ -143,7 +140,7 @@ class DefaultModel:
         """Forgets floors, peaks, means and smoothing."""
         self.primed = False
         self.frames_seen = 0
-        self.round_mean_ready = False
+        self.saw_digital_silence = False
         self.smooth_open = self.smooth_kiss = self.smooth_closed = 0.0
 
     def _magnitudes(self, blocks: np.ndarray) -> np.ndarray:
@@ -189,11 +186,16 @@ class DefaultModel:
             self.frames_seen += 1
             filled = self.frames_seen * dt * self.sample_rate >= self.history_length
             has_signal = filled and speech_db > t["digitalSilenceDb"] + self.trim_db
+            if filled and not has_signal:
+                self.saw_digital_silence = True
             if has_signal and not self.primed:
-                self.speech_floor = speech_db
-                self.fricative_floor = fricative_db
                 self.peak = _js_max(speech_db, t["initialPeakDb"] + self.trim_db)
                 self.open_peak = self.peak - (speech_db - open_db)
+                # Audio that starts in digital silence (a file, a TTS voice) begins with speech, not with the
+                # room's noise: its floors start where the relative gate starts, below the peak.
+                below = self.peak - t["relativeGateDb"] - speech_db if self.saw_digital_silence else 0
+                self.speech_floor = speech_db + _js_min(0, below)
+                self.fricative_floor = fricative_db + _js_min(0, below)
                 self.primed = True
             gate = 0.0
             if has_signal:
@@ -212,16 +214,11 @@ class DefaultModel:
             open_level = _clamp01((open_db - self.open_peak + t["openRangeDb"]) / t["openRangeDb"])
             open_target = open_level * gate * jaw_weight
 
-            balance = low_db - high_db
-            if gate > 0.5:
-                self.round_mean = (
-                    self.round_mean + self.round_mean_rate * (balance - self.round_mean) if self.round_mean_ready else balance
-                )
-                self.round_mean_ready = True
-            rounding = balance - self.round_mean
-            kiss_target = (
-                _clamp01((rounding - t["roundStartDb"]) / t["roundSpanDb"]) * gate * _clamp01(open_level * t["kissLevelGain"])
-            )
+            # Rounding lowers F2 (and F3): energy moves from the high band to the low band. The balance is a level
+            # ratio, so it needs no per-speaker calibration.
+            rounding = low_db - high_db
+            voiced_vowel = _clamp01(open_level * t["kissLevelGain"]) if t["kissLevelGain"] > 0 else 1
+            kiss_target = _clamp01((rounding - t["roundStartDb"]) / t["roundSpanDb"]) * gate * voiced_vowel
             fricative_gate = (
                 _clamp01((fricative_db - self.fricative_floor - t["gateLowDb"]) / (t["gateHighDb"] - t["gateLowDb"]))
                 if has_signal
