@@ -1,7 +1,8 @@
 """The Python presets must equal the TypeScript ones, name for name and value for value.
 
-Reads ``PRESET_NAMES`` / ``PRESETS`` from the built package (``dist/core/index.js``) through Node and,
-for every preset, runs both engines on the same speech clip. Skips with the reason when Node or the
+Reads ``PRESET_NAMES`` / ``PRESETS`` from the built package (``dist/core/index.js``) and the default model's
+constants from ``dist/core/default-model.js`` through Node and, for every preset, runs both engines on
+the same speech clip. Skips with the reason when Node or the
 build is missing (run ``npm run build`` in the repository root first).
 """
 
@@ -15,6 +16,7 @@ import pytest
 
 from conftest import REPO_ROOT, VECTORS_DIR, load_json, node_binary
 from lipsync_live import DEFAULT_PRESET, PRESET_NAMES, PRESETS, __version__, analyze_buffer
+from lipsync_live.default_model import DEFAULT_MODEL_TUNING
 
 DIST_INDEX = REPO_ROOT / "dist" / "core" / "index.js"
 
@@ -74,3 +76,13 @@ def test_version_matches_the_npm_package():
     assert __version__ == package["version"]
     pyproject = (REPO_ROOT / "python" / "pyproject.toml").read_text(encoding="utf-8")
     assert f'version = "{__version__}"' in pyproject
+
+
+def test_default_model_tuning_matches_typescript():
+    output = run_node(
+        "const m = await import('./dist/core/default-model.js');"
+        "process.stdout.write(JSON.stringify(m.DEFAULT_MODEL_TUNING));"
+    )
+    typescript = json.loads(output)
+    python_values = {key: list(value) if isinstance(value, tuple) else value for key, value in DEFAULT_MODEL_TUNING.items()}
+    assert python_values == typescript, "DEFAULT_MODEL_TUNING differs: mirror src/core/default-model.ts in default_model.py"
