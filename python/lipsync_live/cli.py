@@ -22,6 +22,7 @@ from . import __version__
 from .engine import LipSyncEngine
 from .errors import ERROR_PREFIX, LipSyncError
 from .formats import EXPORTERS, FORMAT_NAMES
+from .jsformat import js_number
 from .options import MAX_SAMPLE_RATE, MIN_SAMPLE_RATE, resolve_options
 from .presets import DEFAULT_PRESET, PRESET_NAMES, PRESETS
 from .rigs import RIG_NAMES, RIGS
@@ -363,7 +364,7 @@ def run_analyze(args, stdout, stderr) -> int:
     frame_rate = js_number_argument("frame-rate", args.frame_rate)
     frame_rate = DEFAULT_FRAME_RATE if frame_rate is None else frame_rate
     if not (0 < frame_rate <= MAX_FRAME_RATE):
-        raise UsageError(f"--frame-rate must be > 0 and ≤ {MAX_FRAME_RATE} frames per second (got {frame_rate:g})")
+        raise UsageError(f"--frame-rate must be > 0 and ≤ {MAX_FRAME_RATE} frames per second (got {js_number(frame_rate)})")
     options = engine_options(args)
     format_name = _one_of("format", args.format, FORMAT_NAMES, "json")
     rig_name = _one_of("rig", args.rig, RIG_NAMES, "paper")

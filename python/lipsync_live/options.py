@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import Optional, Sequence, Tuple
 
 from .errors import LipSyncError
+from .jsformat import js_number
 from .presets import DEFAULT_PRESET, PRESET_NAMES, PRESETS
 
 #: Smallest fftSize the Web Audio spec allows for an AnalyserNode, in samples.
@@ -68,9 +69,20 @@ def _is_number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
+def _js_text(value) -> str:
+    # The value as TypeScript's String(value) writes it, so that both engines print the same message.
+    if not _is_number(value):
+        return repr(value)
+    if math.isnan(value):
+        return "NaN"
+    if math.isinf(value):
+        return "Infinity" if value > 0 else "-Infinity"
+    return js_number(value)
+
+
 def _finite_in_range(name: str, value, low: float, high: float, unit: str = ""):
     if not _is_number(value) or not math.isfinite(value) or value < low or value > high:
-        raise LipSyncError(f"{name} must be a number in [{low}, {high}]{unit} (got {value!r})")
+        raise LipSyncError(f"{name} must be a number in [{_js_text(low)}, {_js_text(high)}]{unit} (got {_js_text(value)})")
     return value
 
 

@@ -138,3 +138,29 @@ def test_bad_inputs_fail_the_same_way(tmp_path):
     assert python_run.stderr.decode().splitlines() == node_run.stderr.decode().splitlines()
     assert len(python_run.stderr.decode().splitlines()) == len(names)
     assert sorted(p.name for p in tmp_path.iterdir()) == names, "a failed input left an output file"
+
+
+USAGE_ERRORS = [
+    ["analyze"],
+    ["analyze", "a.wav", "-f", "xml"],
+    ["analyze", "a.wav", "--rig", "x"],
+    ["analyze", "a.wav", "--frame-rate", "0"],
+    ["analyze", "a.wav", "--frame-rate", "1234567"],
+    ["analyze", "a.wav", "--frame-rate", "abc"],
+    ["analyze", "a.wav", "--sensitivity", "11"],
+    ["analyze", "a.wav", "--smoothness", "1"],
+    ["analyze", "a.wav", "--vocal-tract", "3e0"],
+    ["analyze", "a.wav", "--preset", "nope"],
+    ["analyze", "a.wav", "--extended-shapes", "Q"],
+    ["analyze", "a.wav", "b.wav", "-o", "x.json"],
+    ["analyze", "a.wav", "-o", "x.json", "-d", "out"],
+]
+
+
+@pytest.mark.parametrize("args", USAGE_ERRORS, ids=" ".join)
+def test_usage_errors_say_the_same(tmp_path, args):
+    node_run, python_run = run_both(args, tmp_path)
+    assert node_run.returncode == python_run.returncode == 2
+    # The second line names each command's own --help.
+    assert python_run.stderr.decode().splitlines()[0] == node_run.stderr.decode().splitlines()[0]
+    assert not any(tmp_path.iterdir()), "a usage error wrote a file"
