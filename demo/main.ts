@@ -1,20 +1,27 @@
-// The demo page: audio from a microphone, the bundled speech sample, a file or a URL goes through
-// an AudioWorklet tap to the core engine on the page's thread; the weights drive the built-in
-// head (or a dropped avatar) through the three.js appliers.
-//
-// The live web node (lipsync-live/web) is being written separately; until it lands this page runs
-// the same core engine on the main thread, fed in blocks of 512 samples by demo/tap.worklet.js.
+// The demo page: audio from a microphone, the bundled speech sample, a file or a URL goes into the
+// live web node (lipsync-live/web), which analyses it in an AudioWorklet (or, on request, through
+// the paper's AnalyserNode path); its weights drive the built-in head (or a dropped avatar) through
+// the three.js appliers.
 import { Box3, Clock, Color, PerspectiveCamera, Scene, Vector3, WebGLRenderer, type Object3D } from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
-import {
-  LipSyncEngine,
-  LipSyncError,
-  PRESETS,
-  PRESET_NAMES,
-  type LipSyncFrame,
-  type PresetName,
-} from '../src/core/index.js';
+import { LipSyncError, PRESETS, PRESET_NAMES, type PresetName } from '../src/core/index.js';
 import { DEFAULT_MODEL_TUNING } from '../src/core/default-model.js';
+import {
+  DEFAULT_VISUAL_LEAD_MS,
+  LipSyncWebError,
+  connectMicrophone,
+  createLipSync,
+  listMicrophones,
+  playAudioBuffer,
+  playUrl,
+  resumeOnUserGesture,
+  type BufferSource,
+  type LipSyncBackend,
+  type LipSyncNode,
+  type LipSyncSource,
+  type WebErrorCode,
+  type WebLipSyncFrame,
+} from '../src/web/index.js';
 import {
   createApplier,
   createHead,
@@ -22,6 +29,9 @@ import {
   type LipSyncApplier,
   type LipSyncHead,
 } from '../src/three/index.js';
+// Vite bundles the processor self-contained (fft.js included) and serves it from the page's origin,
+// in the dev server and in the static build alike.
+import workletUrl from '../src/web/lipsync.worklet.ts?worker&url';
 
 const TIMELINE_SECONDS = 6;
 const TIMELINE_POINTS = 360;
@@ -31,16 +41,6 @@ function element<T extends HTMLElement>(id: string): T {
   const found = document.getElementById(id);
   if (!found) throw new Error(`lipsync-live demo: missing #${id}`);
   return found as T;
-}
-
-const status = element<HTMLParagraphElement>('status');
-function report(message: string, isError = false): void {
-  status.textContent = message;
-  status.classList.toggle('error', isError);
-}
-function reportError(error: unknown): void {
-  const text = error instanceof Error ? error.message : String(error);
-  report(text.startsWith('lipsync-live') ? text : `lipsync-live: ${text}`, true);
 }
 
 // ---- Scene -------------------------------------------------------------------------------
@@ -87,22 +87,19 @@ function resize(): void {
   }
 }
 
-// ---- Engine ------------------------------------------------------------------------------
+// ---- Parameters --------------------------------------------------------------------------
 
 const presetSelect = element<HTMLSelectElement>('preset');
 for (const name of PRESET_NAMES) presetSelect.add(new Option(name, name));
+const backendSelect = element<HTMLSelectElement>('backend');
+const leadCheck = element<HTMLInputElement>('lead');
+const leadInput = element<HTMLInputElement>('lead-ms');
+leadInput.value = String(DEFAULT_VISUAL_LEAD_MS);
 const sliders = {
   sensitivity: element<HTMLInputElement>('sensitivity'),
   smoothing: element<HTMLInputElement>('smoothing'),
   vocalTract: element<HTMLInputElement>('vocalTract'),
 };
-const latest: LipSyncFrame = { time: 0, kiss: 0, lipsClosed: 0, mouthOpen: 0 };
-const spectrum = new Float64Array(4096);
-let spectrumLength = 0;
-let engine: LipSyncEngine | null = null;
-let bandEdges: readonly number[] = PRESETS.paper.bandEdges;
-let messageDelay = 0;
-let inputRms = 0;
 
 function showPreset(name: PresetName): void {
   const preset = PRESETS[name];
@@ -126,9 +123,25 @@ function currentOptions() {
     sensitivity: Number(sliders.sensitivity.value),
     smoothing: Number(sliders.smoothing.value),
     vocalTract: Number(sliders.vocalTract.value),
-    includeSpectrum: true,
   };
 }
+/** The visual lead for playback in ms: the chosen value while the toggle is on, else none. */
+function leadMs(): number {
+  const value = Number(leadInput.value);
+  return leadCheck.checked && Number.isFinite(value) ? Math.min(1000, Math.max(0, value)) : 0;
+}
+
+/** The analyser backend computes only the paper's spectrum, so it offers only presets of the paper model. */
+function restrictPresets(backend: LipSyncBackend): void {
+  for (const option of presetSelect.options) {
+    option.disabled = backend === 'analyser' && PRESETS[option.value as PresetName].model !== 'paper';
+  }
+  if (presetSelect.selectedOptions[0]?.disabled) {
+    presetSelect.value = 'paper';
+    showPreset('paper');
+  }
+}
+
 presetSelect.value = PRESET_NAMES[0] as string;
 showPreset(presetSelect.value as PresetName);
 presetSelect.addEventListener('change', () => {
@@ -139,10 +152,9 @@ for (const slider of Object.values(sliders))
   slider.addEventListener('input', () => (showSliderValues(), applyOptions()));
 
 function applyOptions(): void {
-  if (!engine) return;
+  if (!lipsync) return;
   try {
-    engine.setOptions(currentOptions());
-    bandEdges = bandEdgesOf(presetSelect.value as PresetName);
+    lipsync.setOptions(currentOptions());
   } catch (error) {
     reportError(error);
   }
@@ -154,179 +166,231 @@ function bandEdgesOf(name: PresetName): readonly number[] {
   const { openBand, lowBand, highBand, fricativeBand } = DEFAULT_MODEL_TUNING;
   return [...new Set([...openBand, ...lowBand, ...highBand, ...fricativeBand])].sort((a, b) => a - b);
 }
-bandEdges = bandEdgesOf(presetSelect.value as PresetName);
+
+// ---- Errors ------------------------------------------------------------------------------
+
+/** What each of the web node's error codes means for the person at the page, and what to do. */
+const ERROR_ADVICE: Record<WebErrorCode, string> = {
+  'insecure-context': 'This page is not a secure context: open it over https or from localhost.',
+  'permission-denied': 'The microphone is blocked: allow it in the address bar, then press Use microphone again.',
+  'no-input-device': 'No microphone found: connect one or pick another in the list.',
+  'device-in-use': 'The microphone is busy: close the other application that uses it.',
+  'track-ended': 'The input ended (device unplugged or stopped): choose a source again.',
+  'context-suspended': 'The browser paused audio until you interact: click or press a key anywhere.',
+  'context-closed': 'The audio context closed: reload the page.',
+  'worklet-unavailable': 'AudioWorklet is unavailable: running the paper analyser backend instead.',
+  'silent-input': 'The input is digital silence.',
+  'not-supported': 'This browser cannot do that.',
+  'load-failed': 'The audio could not be loaded.',
+};
+
+const status = element<HTMLParagraphElement>('status');
+function report(message: string, isError = false): void {
+  status.textContent = message;
+  status.classList.toggle('error', isError);
+}
+function reportError(error: unknown): void {
+  if (error instanceof LipSyncWebError) {
+    report(`${ERROR_ADVICE[error.code]} [${error.code}] ${error.message}`, true);
+    return;
+  }
+  const text = error instanceof Error ? error.message : String(error);
+  report(text.startsWith('lipsync-live') ? text : `lipsync-live: ${text}`, true);
+}
+
+// ---- Audio -------------------------------------------------------------------------------
+
+/** What is playing, so that a backend switch can reconnect it to the new node. */
+type Current =
+  | { kind: 'microphone'; source: LipSyncSource }
+  | { kind: 'buffer'; source: BufferSource; label: string; startedAt: number; offset: number };
+
+let context: AudioContext | null = null;
+let lipsync: LipSyncNode | null = null;
+let current: Current | null = null;
+let level: AnalyserNode | null = null;
+const levelSamples = new Float32Array(2048);
+let levelSum = 0;
+let levelCount = 0;
+/** Context time minus the frame's audio end time when the frame reached the page, in s (worklet backend). */
+let frameDelay = 0;
+let creating: Promise<LipSyncNode> | null = null;
 
 /** Sums of the weights over the frames since the last reset, for the browser tests' hook. */
 const totals = { kiss: 0, lipsClosed: 0, mouthOpen: 0, frames: 0, maxMouthOpen: 0 };
 /** The lowest and highest `mouthOpen` influence the head showed in rendered frames since the last reset. */
 const shown = { min: Infinity, max: -Infinity };
 
-function onFrame(frame: Readonly<LipSyncFrame>): void {
+function onFrame(frame: WebLipSyncFrame): void {
+  if (!current || !context) return;
+  frameDelay = context.currentTime - frame.contextTime;
   totals.kiss += frame.kiss;
   totals.lipsClosed += frame.lipsClosed;
   totals.mouthOpen += frame.mouthOpen;
   totals.maxMouthOpen = Math.max(totals.maxMouthOpen, frame.mouthOpen);
   totals.frames++;
-  latest.time = frame.time;
-  latest.kiss = frame.kiss;
-  latest.lipsClosed = frame.lipsClosed;
-  latest.mouthOpen = frame.mouthOpen;
-  if (frame.spectrum) {
-    spectrumLength = Math.min(spectrum.length, frame.spectrum.length);
-    spectrum.set(frame.spectrum.subarray(0, spectrumLength));
-  }
-  pushTimeline(frame.kiss, frame.lipsClosed, frame.mouthOpen);
+  pushTimeline(frame.time, frame.kiss, frame.lipsClosed, frame.mouthOpen);
 }
 
-// ---- Audio -------------------------------------------------------------------------------
-
-let context: AudioContext | null = null;
-let tap: AudioWorkletNode | null = null;
-let stopSource: (() => void) | null = null;
-
-async function audio(): Promise<{ context: AudioContext; tap: AudioWorkletNode }> {
-  if (!context || !tap) {
+/** The node for the chosen backend, created (with its context) on the first source and after a backend switch. */
+async function node(): Promise<LipSyncNode> {
+  if (!context) {
     context = new AudioContext({ latencyHint: 'interactive' });
-    await context.audioWorklet.addModule(new URL('./tap.worklet.js', import.meta.url));
-    tap = new AudioWorkletNode(context, 'lipsync-tap', { numberOfInputs: 1, numberOfOutputs: 0 });
-    const node = context;
-    tap.port.onmessage = (event: MessageEvent<{ samples: Float32Array; endTime: number }>) => {
-      // Blocks still in flight from a source that was stopped are dropped.
-      if (!stopSource) return;
-      messageDelay = node.currentTime - event.data.endTime;
-      let sum = 0;
-      for (const sample of event.data.samples) sum += sample * sample;
-      inputRms = Math.sqrt(sum / event.data.samples.length);
-      engine?.push(event.data.samples, onFrame);
-    };
-    engine = new LipSyncEngine(context.sampleRate, currentOptions());
+    level = context.createAnalyser();
+    level.fftSize = levelSamples.length;
   }
   if (context.state !== 'running') await context.resume();
-  return { context, tap };
+  if (lipsync) return lipsync;
+  creating ??= createNode(context, level as AnalyserNode).finally(() => (creating = null));
+  return creating;
+}
+
+async function createNode(ctx: AudioContext, levelMeter: AnalyserNode): Promise<LipSyncNode> {
+  const created = await createLipSync(ctx, {
+    ...currentOptions(),
+    backend: backendSelect.value as LipSyncBackend,
+    workletUrl,
+    includeSpectrum: true,
+    listeners: {
+      frame: onFrame,
+      error: (error) => {
+        // Silence after Stop is what was asked for, not a fault.
+        if (error.code === 'silent-input' && !current) return;
+        if (error.code === 'context-suspended') resumeOnUserGesture(ctx);
+        reportError(error);
+      },
+      state: () => showBackend(),
+    },
+  });
+  created.input.connect(levelMeter);
+  lipsync = created;
+  lastTimelineTime = -1;
+  showBackend();
+  return created;
+}
+
+function showBackend(): void {
+  if (!lipsync) return;
+  backendSelect.value = lipsync.backend;
+  restrictPresets(lipsync.backend);
+  element('backend-readout').textContent =
+    lipsync.backend === 'worklet'
+      ? `AudioWorklet, hop ${lipsync.options.hopSize} samples, frames by ${lipsync.transport === 'shared' ? 'shared memory' : 'message'} · ${lipsync.state}`
+      : `AnalyserNode read per display frame · ${lipsync.state}`;
 }
 
 function stop(): void {
-  stopSource?.();
-  stopSource = null;
-  engine?.reset();
+  const playing = current;
+  current = null;
+  playing?.source.dispose();
   // With no audio there is nothing to say: the mouth rests.
-  latest.kiss = 0;
-  latest.lipsClosed = 0;
-  latest.mouthOpen = 0;
+  lipsync?.reset();
 }
 
 async function useMicrophone(): Promise<void> {
   stop();
-  const { context: ctx, tap: node } = await audio();
+  const target = await node();
   const deviceId = element<HTMLSelectElement>('device').value;
-  let stream: MediaStream;
-  try {
-    stream = await navigator.mediaDevices.getUserMedia({
-      audio: {
-        ...(deviceId ? { deviceId: { exact: deviceId } } : {}),
-        echoCancellation: false,
-        noiseSuppression: false,
-        autoGainControl: false,
-      },
-    });
-  } catch (error) {
-    const name = error instanceof DOMException ? error.name : '';
-    throw new LipSyncError(
-      name === 'NotAllowedError'
-        ? 'microphone permission was denied; allow it in the browser and try again'
-        : name === 'NotFoundError'
-          ? 'no microphone was found'
-          : `the microphone could not be opened (${error instanceof Error ? error.message : String(error)})`,
-      'microphone',
-    );
-  }
-  // The microphone goes to the analysis tap only, never to the speakers.
-  const source = ctx.createMediaStreamSource(stream);
-  source.connect(node);
-  stopSource = () => {
-    source.disconnect();
-    for (const track of stream.getTracks()) track.stop();
-  };
+  const microphone = await connectMicrophone(target, deviceId ? { deviceId } : {});
+  current = { kind: 'microphone', source: microphone };
   await listDevices();
-  report(`Listening to ${stream.getAudioTracks()[0]?.label || 'the microphone'}.`);
+  report(`Listening to ${microphone.track.label || 'the microphone'}.`);
 }
 
 async function listDevices(): Promise<void> {
   const select = element<HTMLSelectElement>('device');
   const chosen = select.value;
-  const devices = (await navigator.mediaDevices.enumerateDevices()).filter((device) => device.kind === 'audioinput');
   select.length = 1;
-  for (const device of devices) select.add(new Option(device.label || device.deviceId, device.deviceId));
+  for (const device of await listMicrophones())
+    select.add(new Option(device.label || device.deviceId, device.deviceId));
   select.value = chosen;
 }
 
-async function play(bytes: ArrayBuffer, label: string): Promise<void> {
-  stop();
-  const { context: ctx, tap: node } = await audio();
-  let buffer: AudioBuffer;
-  try {
-    buffer = await ctx.decodeAudioData(bytes);
-  } catch {
-    throw new LipSyncError(`${label} is not audio this browser can decode`, 'decode');
-  }
-  const source = ctx.createBufferSource();
-  source.buffer = buffer;
-  source.connect(node);
-  // Visual lead: the analysis sees each sample half a window plus the audio→page hop late, so the
-  // sound is delayed by that much and the lips move with it rather than after it.
-  const lead = ctx.createDelay(1);
-  if (element<HTMLInputElement>('lead').checked && engine) {
-    const halfWindow =
-      engine.options.model === 'default'
-        ? DEFAULT_MODEL_TUNING.windowMs / 2000
-        : engine.options.fftSize / ctx.sampleRate / 2;
-    lead.delayTime.value = Math.min(1, halfWindow + Math.max(0, messageDelay));
-  }
-  source.connect(lead).connect(ctx.destination);
-  source.start();
-  source.onended = () => report(`Finished ${label}.`);
-  stopSource = () => {
-    source.onended = null;
-    source.stop();
-    source.disconnect();
-    lead.disconnect();
-  };
-  report(`Playing ${label} (${buffer.duration.toFixed(1)} s).`);
+/** Plays `buffer` from `offset` seconds into the node and, through the visual lead, to the speakers. */
+function playBuffer(target: LipSyncNode, buffer: AudioBuffer, label: string, offset: number): void {
+  follow(playAudioBuffer(target, buffer, { offset, leadMs: leadMs() }), label, offset);
 }
 
-async function playUrl(url: string, label = url): Promise<void> {
-  let response: Response;
+/** Makes a playing buffer the current source and reports its end. */
+function follow(source: BufferSource, label: string, offset: number): void {
+  const playing: Current = { kind: 'buffer', source, label, startedAt: source.player.context.currentTime, offset };
+  current = playing;
+  void source.ended.then(() => {
+    if (current !== playing) return;
+    current = null;
+    report(`Finished ${label}.`);
+  });
+  const duration = source.player.buffer?.duration ?? 0;
+  report(`Playing ${label} (${duration.toFixed(1)} s, sound delayed ${source.leadMs} ms).`);
+}
+
+async function playBytes(bytes: ArrayBuffer, label: string): Promise<void> {
+  stop();
+  const target = await node();
+  let buffer: AudioBuffer;
   try {
-    response = await fetch(url);
-  } catch {
-    throw new LipSyncError(`${label} could not be fetched (only this page's own origin is allowed)`, 'fetch');
+    buffer = await target.context.decodeAudioData(bytes);
+  } catch (error) {
+    throw new LipSyncWebError(`${label} is not audio this browser can decode`, 'load-failed', error);
   }
-  if (!response.ok) throw new LipSyncError(`${label} answered HTTP ${response.status}`, 'fetch');
-  await play(await response.arrayBuffer(), label);
+  playBuffer(target, buffer, label, 0);
+}
+
+async function playLink(url: string, label = url): Promise<void> {
+  stop();
+  follow(await playUrl(await node(), url, { leadMs: leadMs() }), label, 0);
+}
+
+/** Replaces the node with one of the chosen backend and reconnects what was playing, from where it was. */
+async function switchBackend(): Promise<void> {
+  restrictPresets(backendSelect.value as LipSyncBackend);
+  if (!lipsync) return;
+  const playing = current;
+  let resumeAt = 0;
+  if (playing?.kind === 'buffer') {
+    resumeAt = playing.offset + (lipsync.context.currentTime - playing.startedAt);
+  }
+  current = null;
+  const old = lipsync;
+  lipsync = null;
+  await old.dispose();
+  const target = await node();
+  if (playing?.kind === 'microphone') await useMicrophone();
+  else if (playing?.kind === 'buffer') {
+    const buffer = playing.source.player.buffer as AudioBuffer;
+    if (resumeAt < buffer.duration) playBuffer(target, buffer, playing.label, resumeAt);
+  }
+  if (!target.lastError) report(`Analysing with the ${target.backend} backend.`);
 }
 
 const run = (task: () => Promise<void>) => () => void task().catch(reportError);
 element('mic').addEventListener('click', run(useMicrophone));
 element('device').addEventListener(
   'change',
-  run(async () => (stopSource ? useMicrophone() : undefined)),
+  run(async () => (current?.kind === 'microphone' ? useMicrophone() : undefined)),
 );
+backendSelect.addEventListener('change', run(switchBackend));
+const retuneLead = () => {
+  if (current?.kind === 'buffer') current.source.leadMs = leadMs();
+};
+leadCheck.addEventListener('change', retuneLead);
+leadInput.addEventListener('input', retuneLead);
 element('sample').addEventListener(
   'click',
-  run(() => playUrl(new URL('../test/fixtures/speech-48000.wav', import.meta.url).href, 'the speech sample')),
+  run(() => playLink(new URL('../test/fixtures/speech-48000.wav', import.meta.url).href, 'the speech sample')),
 );
 element('stop').addEventListener('click', () => (stop(), report('Stopped.')));
 element<HTMLInputElement>('file').addEventListener(
   'change',
   run(async () => {
     const file = element<HTMLInputElement>('file').files?.[0];
-    if (file) await play(await file.arrayBuffer(), file.name);
+    if (file) await playBytes(await file.arrayBuffer(), file.name);
   }),
 );
 element<HTMLFormElement>('url-form').addEventListener('submit', (event) => {
   event.preventDefault();
   const value = element<HTMLInputElement>('url').value.trim();
-  if (value) void playUrl(value).catch(reportError);
+  if (value) void playLink(value).catch(reportError);
 });
 
 // ---- Avatars -----------------------------------------------------------------------------
@@ -390,7 +454,7 @@ document.addEventListener('drop', (event) => {
   if (!file) return;
   const task = /\.(glb|gltf|vrm)$/i.test(file.name)
     ? loadAvatar(file)
-    : file.arrayBuffer().then((bytes) => play(bytes, file.name));
+    : file.arrayBuffer().then((bytes) => playBytes(bytes, file.name));
   task.catch(reportError);
 });
 
@@ -399,9 +463,9 @@ document.addEventListener('drop', (event) => {
 const timeline = new Float32Array(TIMELINE_POINTS * 3);
 let timelineHead = 0;
 let lastTimelineTime = -1;
-function pushTimeline(kiss: number, lipsClosed: number, mouthOpen: number): void {
-  if (latest.time - lastTimelineTime < TIMELINE_SECONDS / TIMELINE_POINTS) return;
-  lastTimelineTime = latest.time;
+function pushTimeline(time: number, kiss: number, lipsClosed: number, mouthOpen: number): void {
+  if (time - lastTimelineTime < TIMELINE_SECONDS / TIMELINE_POINTS) return;
+  lastTimelineTime = time;
   timeline[timelineHead * 3] = kiss;
   timeline[timelineHead * 3 + 1] = lipsClosed;
   timeline[timelineHead * 3 + 2] = mouthOpen;
@@ -419,12 +483,13 @@ function drawSpectrum(): void {
   const c = spectrumContext;
   c.fillStyle = '#111';
   c.fillRect(0, 0, width, height);
-  if (engine && spectrumLength > 0) {
-    const binHz = engine.sampleRate / 2 / spectrumLength;
-    const bins = Math.min(spectrumLength, Math.floor(SPECTRUM_MAX_HZ / binHz));
+  const spectrum = current && lipsync ? lipsync.weights.spectrum : undefined;
+  if (lipsync && spectrum && spectrum.length > 0) {
+    const binHz = lipsync.context.sampleRate / 2 / spectrum.length;
+    const bins = Math.min(spectrum.length, Math.floor(SPECTRUM_MAX_HZ / binHz));
     c.fillStyle = '#7fc8a9';
     // The paper's model gives Ŷ[k] in [0, 1]; the default model a power spectrum in dB, drawn over −100…0 dB.
-    const inDecibels = PRESETS[presetSelect.value as PresetName].model === 'default';
+    const inDecibels = lipsync.options.model === 'default';
     for (let k = 0; k < bins; k++) {
       const raw = spectrum[k] as number;
       const value = Math.min(1, Math.max(0, inDecibels ? (raw + 100) / 100 : raw));
@@ -436,7 +501,7 @@ function drawSpectrum(): void {
   c.setLineDash([4, 3]);
   const gamma = Number(sliders.vocalTract.value);
   c.beginPath();
-  for (const edge of bandEdges) {
+  for (const edge of bandEdgesOf(presetSelect.value as PresetName)) {
     const x = ((edge * gamma) / SPECTRUM_MAX_HZ) * width;
     c.moveTo(x, 0);
     c.lineTo(x, height);
@@ -467,13 +532,25 @@ function drawTimeline(): void {
 
 // ---- Loop ---------------------------------------------------------------------------------
 
+const REST = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+
+/** Adds the mean square of the input's latest 2048 samples to the level readout's average. */
+function measureLevel(): void {
+  if (!level || !current) return;
+  level.getFloatTimeDomainData(levelSamples);
+  let sum = 0;
+  for (const sample of levelSamples) sum += sample * sample;
+  levelSum += sum / levelSamples.length;
+  levelCount++;
+}
+
 const clock = new Clock();
 let framesThisSecond = 0;
 let secondStart = performance.now();
 renderer.setAnimationLoop(() => {
   const delta = clock.getDelta();
   resize();
-  applier.apply(latest);
+  applier.apply(lipsync?.weights ?? REST);
   if (model === head.root) {
     head.update(delta);
     const shownOpen = hookInfluence('mouthOpen');
@@ -484,20 +561,29 @@ renderer.setAnimationLoop(() => {
   renderer.render(scene, camera);
   drawSpectrum();
   drawTimeline();
+  measureLevel();
   framesThisSecond++;
   const now = performance.now();
   if (now - secondStart >= 1000) {
     element('fps').textContent = `${((framesThisSecond * 1000) / (now - secondStart)).toFixed(0)} frames/s`;
     framesThisSecond = 0;
     secondStart = now;
-    if (engine) {
+    if (lipsync) {
+      const options = lipsync.options;
       const windowMs =
-        engine.options.model === 'default'
+        options.model === 'default'
           ? DEFAULT_MODEL_TUNING.windowMs / 2
-          : (engine.options.fftSize / engine.sampleRate / 2) * 1000;
+          : (options.fftSize / lipsync.context.sampleRate / 2) * 1000;
+      // The analyser backend reads at the current context time: its wait is the display frame, not a message.
+      const delayMs = lipsync.backend === 'worklet' ? Math.max(0, frameDelay * 1000) : 0;
       element('latency').textContent =
-        `${(messageDelay * 1000 + windowMs).toFixed(0)} ms (audio→page ${(messageDelay * 1000).toFixed(0)} ms + half window ${windowMs.toFixed(0)} ms)`;
-      element('level').textContent = inputRms > 0 ? `${(20 * Math.log10(inputRms)).toFixed(0)} dBFS` : 'silence';
+        lipsync.backend === 'worklet'
+          ? `${(delayMs + windowMs).toFixed(0)} ms (audio→page ${delayMs.toFixed(0)} ms + half window ${windowMs.toFixed(0)} ms)`
+          : `${windowMs.toFixed(0)} ms half window + up to one display frame`;
+      const rms = levelCount > 0 ? Math.sqrt(levelSum / levelCount) : 0;
+      element('level').textContent = rms > 0 ? `${(20 * Math.log10(rms)).toFixed(0)} dBFS` : 'silence';
+      levelSum = 0;
+      levelCount = 0;
     }
   }
 });
@@ -511,7 +597,14 @@ function hookInfluence(name: string): number {
 /** A hook for the browser tests: the live weights and the head's influences. */
 Object.assign(globalThis, {
   lipsyncDemo: {
-    weights: () => ({ kiss: latest.kiss, lipsClosed: latest.lipsClosed, mouthOpen: latest.mouthOpen }),
+    weights: () => {
+      const { kiss, lipsClosed, mouthOpen } = lipsync?.weights ?? REST;
+      return { kiss, lipsClosed, mouthOpen };
+    },
+    /** The backend of the node in use, or null before the first source. */
+    backend: () => lipsync?.backend ?? null,
+    /** The code of the node's latest error, or null. */
+    lastError: () => lipsync?.lastError?.code ?? null,
     influence: hookInfluence,
     /** The range of the head's `mouthOpen` influence over the frames rendered since the last call. */
     takeShown() {

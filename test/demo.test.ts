@@ -18,6 +18,8 @@ interface DemoHook {
   takeShown(): { min: number; max: number };
   influence(name: string): number;
   rig(): string;
+  backend(): 'worklet' | 'analyser' | null;
+  lastError(): string | null;
 }
 
 let browser: Browser;
@@ -104,6 +106,23 @@ describe('demo page in Chromium', () => {
     });
     expect(drawn).toBeGreaterThan(500);
     expect(await page.textContent('#level')).toMatch(/dBFS/);
+    expect(await hook((demo) => demo.backend())).toBe('worklet');
+    expect(await page.textContent('#backend-readout')).toMatch(/AudioWorklet, hop 256 samples/);
+    // Frames carry their audio time: the readout is the message wait plus half the analysis window.
+    expect(await page.textContent('#latency')).toMatch(/^\d+ ms \(audio→page \d+ ms \+ half window 8 ms\)$/);
+    const spectrumDrawn = await page.evaluate(() => {
+      const canvas = document.getElementById('spectrum') as HTMLCanvasElement;
+      const data = (canvas.getContext('2d') as CanvasRenderingContext2D).getImageData(
+        0,
+        0,
+        canvas.width,
+        canvas.height,
+      ).data;
+      let bars = 0;
+      for (let i = 0; i < data.length; i += 4) if ((data[i + 1] as number) > 150 && (data[i] as number) < 160) bars++;
+      return bars;
+    });
+    expect(spectrumDrawn).toBeGreaterThan(200);
   }, 60_000);
 
   /** Sets a slider, lets the change settle, then returns the mean weights over one loop of the speech file. */
@@ -142,16 +161,51 @@ describe('demo page in Chromium', () => {
     expect(errors).toEqual([]);
   }, 60_000);
 
-  it('rests the mouth when the source stops', async () => {
-    await page.click('#stop');
-    expect(await hook((demo) => demo.weights())).toEqual({ kiss: 0, lipsClosed: 0, mouthOpen: 0 });
+  it('the backend toggle switches to the paper analyser backend, and the weights still move', async () => {
+    await page.selectOption('#backend', 'analyser');
     await page.waitForFunction(
-      () => (globalThis as unknown as { lipsyncDemo: DemoHook }).lipsyncDemo.influence('mouthOpen') === 0,
+      () => (globalThis as unknown as { lipsyncDemo: DemoHook }).lipsyncDemo.backend() === 'analyser',
       null,
       { timeout: 20_000 },
     );
+    // The analyser computes the paper's spectrum only, so the other models' presets are not offered.
+    expect(await page.inputValue('#preset')).toBe('paper');
+    expect(await page.textContent('#backend-readout')).toMatch(/AnalyserNode/);
     await new Promise((resolve) => setTimeout(resolve, 1000));
-    expect(await hook((demo) => demo.weights())).toEqual({ kiss: 0, lipsClosed: 0, mouthOpen: 0 });
+    await hook((demo) => (demo.takeMeans(), demo.takeShown()));
+    await new Promise((resolve) => setTimeout(resolve, 6000));
+    const spoken = await hook((demo) => demo.takeMeans());
+    const shown = await hook((demo) => demo.takeShown());
+    // One analyser frame per display frame, and the display runs slowly on software WebGL.
+    expect(spoken.frames).toBeGreaterThan(3);
+    expect(spoken.maxMouthOpen).toBeGreaterThan(0.1);
+    expect(shown.max - shown.min).toBeGreaterThan(0.05);
+    expect(await hook((demo) => demo.lastError())).toBeNull();
+    expect(errors).toEqual([]);
+  }, 60_000);
+
+  it('rests the mouth when the source stops', async () => {
+    await page.selectOption('#backend', 'worklet');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { lipsyncDemo: DemoHook }).lipsyncDemo.backend() === 'worklet',
+      null,
+      { timeout: 20_000 },
+    );
+    await page.click('#stop');
+    const rest = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+    // Frames already on their way from the audio thread may land just after Stop; then only silence is analysed.
+    await page.waitForFunction(
+      () => {
+        const demo = (globalThis as unknown as { lipsyncDemo: DemoHook }).lipsyncDemo;
+        const { kiss, lipsClosed, mouthOpen } = demo.weights();
+        return kiss === 0 && lipsClosed === 0 && mouthOpen === 0 && demo.influence('mouthOpen') === 0;
+      },
+      null,
+      { timeout: 20_000 },
+    );
+    // Longer than the node's 2 s silence timeout: silence after Stop is not reported as a fault.
+    await new Promise((resolve) => setTimeout(resolve, 3000));
+    expect(await hook((demo) => demo.weights())).toEqual(rest);
     expect(await page.textContent('#status')).toBe('Stopped.');
   }, 60_000);
 
