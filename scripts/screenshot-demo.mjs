@@ -1,6 +1,7 @@
 // Screenshots of the demo page while the fake microphone plays the bundled speech sample:
-// docs/demo.png (1100×760) and docs/demo-phone.png (390×844), in headless Chromium.
-// Usage: node scripts/screenshot-demo.mjs [--out DIR] [--seconds N]
+// docs/demo.png (1100×760) and docs/demo-phone.png (390×844), in headless Chromium; then reads the
+// page's fps readout at 640×480 once a second for --fps-seconds and prints the readings on stderr.
+// Usage: node scripts/screenshot-demo.mjs [--out DIR] [--seconds N] [--fps-seconds N]
 import { build as bundleForNode } from 'esbuild';
 import { build } from 'vite';
 import { mkdirSync, readFileSync, readdirSync } from 'node:fs';
@@ -15,6 +16,7 @@ const option = (name, fallback) => {
 };
 const outDir = option('out', join(root, 'docs'));
 const seconds = Number(option('seconds', '5'));
+const fpsSeconds = Number(option('fps-seconds', '15'));
 
 // Kept two folders deep, as test/helpers/ is, so the helpers' repository root still resolves.
 const helpers = join(root, '.tmp', 'helpers', 'browser.mjs');
@@ -64,6 +66,14 @@ try {
     await page.goto(`${server.origin}/demo/index.html`);
     await page.waitForFunction(() => 'lipsyncDemo' in globalThis, null, { timeout: 60_000 });
     await page.click('#mic');
+    // A fresh browser takes a few seconds to start the context, the worklet and the fake device.
+    await page.waitForFunction(
+      () => globalThis.document.getElementById('status')?.textContent?.startsWith('Listening'),
+      null,
+      {
+        timeout: 60_000,
+      },
+    );
     await page.waitForTimeout(seconds * 1000);
     if (errors.length) throw new Error(errors.join('\n'));
     const file = join(outDir, `${name}.png`);
@@ -71,6 +81,25 @@ try {
     process.stderr.write(`wrote ${file}\n`);
     await page.close();
   }
+  const page = await browser.newPage({ viewport: { width: 640, height: 480 } });
+  await page.goto(`${server.origin}/demo/index.html`);
+  await page.waitForFunction(() => 'lipsyncDemo' in globalThis, null, { timeout: 60_000 });
+  await page.click('#mic');
+  await page.waitForTimeout(3000);
+  const readings = [];
+  for (let second = 0; second < fpsSeconds; second++) {
+    await page.waitForTimeout(1000);
+    readings.push(Number.parseFloat((await page.textContent('#fps')) ?? ''));
+  }
+  const canvasSize = await page.evaluate(() => {
+    const scene = globalThis.document.getElementById('scene');
+    return `${scene.clientWidth}×${scene.clientHeight}`;
+  });
+  const sorted = readings.filter(Number.isFinite).sort((a, b) => a - b);
+  process.stderr.write(
+    `fps at 640×480 (canvas ${canvasSize} CSS px, ${fpsSeconds} readings): ${readings.join(' ')}; median ${sorted[sorted.length >> 1]}\n`,
+  );
+  await page.close();
 } catch (error) {
   process.stderr.write(
     `lipsync-live: screenshot-demo failed: ${error instanceof Error ? error.message : String(error)}\n`,
