@@ -257,6 +257,8 @@ async function createNode(ctx: AudioContext, levelMeter: AnalyserNode): Promise<
         // Silence after Stop is what was asked for, not a fault.
         if (error.code === 'silent-input' && !current) return;
         if (error.code === 'context-suspended') resumeOnUserGesture(ctx);
+        // The node has already let go of an ended source and rests the mouth.
+        if (error.code === 'track-ended') current = null;
         reportError(error);
       },
       state: () => showBackend(),

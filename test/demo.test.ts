@@ -110,19 +110,23 @@ describe('demo page in Chromium', () => {
     expect(await page.textContent('#backend-readout')).toMatch(/AudioWorklet, hop 256 samples/);
     // Frames carry their audio time: the readout is the message wait plus half the analysis window.
     expect(await page.textContent('#latency')).toMatch(/^\d+ ms \(audio→page \d+ ms \+ half window 8 ms\)$/);
-    const spectrumDrawn = await page.evaluate(() => {
-      const canvas = document.getElementById('spectrum') as HTMLCanvasElement;
-      const data = (canvas.getContext('2d') as CanvasRenderingContext2D).getImageData(
-        0,
-        0,
-        canvas.width,
-        canvas.height,
-      ).data;
-      let bars = 0;
-      for (let i = 0; i < data.length; i += 4) if ((data[i + 1] as number) > 150 && (data[i] as number) < 160) bars++;
-      return bars;
-    });
-    expect(spectrumDrawn).toBeGreaterThan(200);
+    // The spectrum shows the latest frame only, which may fall in a pause of the speech: wait for a voiced one.
+    await page.waitForFunction(
+      () => {
+        const canvas = document.getElementById('spectrum') as HTMLCanvasElement;
+        const data = (canvas.getContext('2d') as CanvasRenderingContext2D).getImageData(
+          0,
+          0,
+          canvas.width,
+          canvas.height,
+        ).data;
+        let bars = 0;
+        for (let i = 0; i < data.length; i += 4) if ((data[i + 1] as number) > 150 && (data[i] as number) < 160) bars++;
+        return bars > 200;
+      },
+      null,
+      { timeout: 20_000, polling: 200 },
+    );
   }, 60_000);
 
   /** Sets a slider, lets the change settle, then returns the mean weights over one loop of the speech file. */
@@ -212,4 +216,17 @@ describe('demo page in Chromium', () => {
   it('sent no request outside its own origin', () => {
     expect(foreignRequests).toEqual([]);
   });
+
+  it('shows a web node error as a sentence with its code and message', async () => {
+    // Last, because the browser logs the 404 itself as a console error.
+    await page.fill('#url', `${server.origin}/demo/no-such-file.wav`);
+    await page.click('#url-form button');
+    await page.waitForFunction(() => document.getElementById('status')?.classList.contains('error'), null, {
+      timeout: 20_000,
+    });
+    const text = await page.textContent('#status');
+    expect(text).toMatch(
+      /^The audio could not be loaded\. \[load-failed\] lipsync-live: could not fetch .*no-such-file\.wav/,
+    );
+  }, 60_000);
 });
