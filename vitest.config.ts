@@ -5,7 +5,9 @@ export default defineConfig({
     include: ['test/**/*.test.ts'],
     testTimeout: 60_000,
     hookTimeout: 120_000,
-    maxWorkers: 2,
+    // Real-time browser tests (fake microphone, live AudioContext) starve each other on a 2-core machine when two
+    // files run at once, so files run one after the other.
+    fileParallelism: false,
     reporters: ['default'],
   },
 });
