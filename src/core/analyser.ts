@@ -1,4 +1,4 @@
-import { blackmanWindow } from './window.js';
+import { blackmanWindow, windowRing } from './window.js';
 import { RealFft } from './fft.js';
 import { LipSyncError } from './errors.js';
 
@@ -99,16 +99,7 @@ export class SpectrumAnalyser {
     const n = this.fftSize;
     const window = this.window;
     const windowed = this.windowed;
-    const head = n - start;
-    // A non-finite sample (NaN, ±Infinity) is read as silence: x − x is 0 only for finite x.
-    for (let i = 0; i < head; i++) {
-      const x = ring[start + i] as number;
-      windowed[i] = x - x === 0 ? x * (window[i] as number) : 0;
-    }
-    for (let i = head; i < n; i++) {
-      const x = ring[i - head] as number;
-      windowed[i] = x - x === 0 ? x * (window[i] as number) : 0;
-    }
+    windowRing(ring, start, window, windowed);
 
     const bins = Math.max(0, Math.min(activeBins, this.frequencyBinCount));
     const smoothed = this.smoothed;

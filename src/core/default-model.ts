@@ -1,3 +1,4 @@
+import { windowRing } from './window.js';
 import { RealFft } from './fft.js';
 import { clamp01, type LipWeights } from './rules.js';
 import type { ResolvedOptions } from './options.js';
@@ -217,16 +218,7 @@ export class DefaultModel {
     const length = this.historyLength;
     const input = this.input;
     const window = this.window;
-    const head = length - start;
-    // A non-finite sample (NaN, ±Infinity) is read as silence: x − x is 0 only for finite x.
-    for (let i = 0; i < head; i++) {
-      const x = ring[start + i] as number;
-      input[i] = x - x === 0 ? x * (window[i] as number) : 0;
-    }
-    for (let i = head; i < length; i++) {
-      const x = ring[i - head] as number;
-      input[i] = x - x === 0 ? x * (window[i] as number) : 0;
-    }
+    windowRing(ring, start, window, input);
     const power = this.power;
     this.fft.power(input, power, this.activeBins);
     // |2X[k]/L|²: a full-scale sine reads about 0 dB whatever the window length.

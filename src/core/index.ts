@@ -4,7 +4,7 @@
  * @packageDocumentation
  */
 export { ERROR_PREFIX, LipSyncError } from './errors.js';
-export { blackmanWindow } from './window.js';
+export { blackmanWindow, windowRing } from './window.js';
 export { RealFft } from './fft.js';
 export { SpectrumAnalyser, assertFftSize, MIN_FFT_SIZE, MAX_FFT_SIZE } from './analyser.js';
 export { PAPER_BAND_EDGES_HZ, bandBins, applySensitivity, bandEnergies } from './bands.js';

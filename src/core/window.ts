@@ -19,3 +19,26 @@ export function blackmanWindow(length: number, alpha = 0.16): Float64Array {
   }
   return window;
 }
+
+/**
+ * Multiplies the most recent samples of a circular buffer by a window, oldest first, and writes the
+ * product to `out[0 … window.length)`. A non-finite sample (NaN, ±Infinity) is read as silence.
+ *
+ * @param ring - Circular buffer of exactly `window.length` samples (linear, full scale ±1).
+ * @param start - Index in `ring` of the oldest sample.
+ * @param window - Window coefficients, one per sample.
+ * @param out - Output, at least `window.length` long; entries past it are left as they are (zero padding).
+ */
+export function windowRing(ring: ArrayLike<number>, start: number, window: Float64Array, out: Float64Array): void {
+  const length = window.length;
+  const head = length - start;
+  // x − x is 0 only for finite x.
+  for (let i = 0; i < head; i++) {
+    const x = ring[start + i] as number;
+    out[i] = x - x === 0 ? x * (window[i] as number) : 0;
+  }
+  for (let i = head; i < length; i++) {
+    const x = ring[i - head] as number;
+    out[i] = x - x === 0 ? x * (window[i] as number) : 0;
+  }
+}
