@@ -76,7 +76,8 @@ Analysis (defaults come from the preset)
       --preset NAME       ${PRESET_NAMES.join(' | ')} (default ${DEFAULT_PRESET})
       --sensitivity D     sensitivity δ, dimensionless, −10 … 10 (${DEFAULT_PRESET} ${defaults.sensitivity})
       --smoothness T      smoothing τ per analysis frame, 0 … 0.999 (${DEFAULT_PRESET} ${defaults.smoothing})
-      --vocal-tract G     vocal-tract factor γ, 0.5 … 2 (${DEFAULT_PRESET} ${defaults.vocalTract}; about 0.8 for male voices)
+      --vocal-tract G     vocal-tract factor γ, 0.5 … 2, or auto (estimated from the voice; default preset only)
+                          (${DEFAULT_PRESET} ${defaults.vocalTract}; paper presets 1, or 0.8 for male voices)
 
 Batch
   -j, --jobs N            worker threads, ≥ 1 (default ${defaultJobs}, the number of cores)
@@ -165,7 +166,8 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
   engine.preset = oneOf<PresetName>('preset', values.preset, PRESET_NAMES, DEFAULT_PRESET);
   const sensitivity = number('sensitivity', values.sensitivity);
   const smoothing = number('smoothness', values.smoothness);
-  const vocalTract = number('vocal-tract', values['vocal-tract']);
+  const vocalTract =
+    values['vocal-tract'] === 'auto' ? ('auto' as const) : number('vocal-tract', values['vocal-tract']);
   if (sensitivity !== undefined) engine.sensitivity = sensitivity;
   if (smoothing !== undefined) engine.smoothing = smoothing;
   if (vocalTract !== undefined) engine.vocalTract = vocalTract;
@@ -178,7 +180,11 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
       sensitivity: 'sensitivity',
     };
     const message = (error as Error).message.replace(/^lipsync-live: /, '');
-    throw new UsageError(message.replace(/^(\w+)/, (name) => (flag[name] ? `--${flag[name]}` : name)));
+    throw new UsageError(
+      message.replace(/^(\w+)( 'auto')?/, (whole, name: string) =>
+        flag[name] ? whole.replace(name, `--${flag[name]}`) : whole,
+      ),
+    );
   }
   return {
     command: 'analyze',

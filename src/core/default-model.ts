@@ -2,6 +2,7 @@ import { windowRing } from './window.js';
 import { RealFft } from './fft.js';
 import { clamp01, type LipWeights } from './rules.js';
 import type { ResolvedOptions } from './options.js';
+import { FormantSpacing, VocalTractEstimator } from './vocal-tract.js';
 
 /**
  * The constants of the `default` model, in physical units. They were chosen by measurement on the
@@ -67,6 +68,12 @@ export const DEFAULT_MODEL_TUNING = {
   kissLevelGain: 2,
   /** Attack time constant as a fraction of the release time constant. */
   attackRatio: 0.5,
+  /** With γ automatic, frames whose speech gate is at least this open feed the estimate (0–1). */
+  vowelGate: 0.99,
+  /** … and whose jaw-band level is at least this high (0–1 over the open range): vowel nuclei. */
+  vowelLevel: 0.5,
+  /** With γ automatic, the band edges follow the estimate once it has moved this far from them. */
+  gammaStep: 0.01,
 } as const;
 
 const POWER_EPSILON = 1e-14;
@@ -115,6 +122,9 @@ export class DefaultModel {
   private readonly sampleRate: number;
   private hopSeconds: number;
   private gamma = 1;
+  private autoGamma = false;
+  private readonly formantSpacing: FormantSpacing;
+  private readonly vocalTract: VocalTractEstimator;
   private trimDb = 0;
   private readonly bands = new Int32Array(14);
   private activeBins = 1;
@@ -152,12 +162,15 @@ export class DefaultModel {
     this.power = new Float64Array(this.fftSize >> 1);
     this.processed = new Float64Array(this.fftSize >> 1);
     this.energies = new Float64Array(6);
+    this.formantSpacing = new FormantSpacing(sampleRate / this.fftSize, this.fftSize >> 1);
+    this.vocalTract = new VocalTractEstimator(hopSeconds);
     this.update(options, sampleRate, hopSeconds);
   }
 
   /**
    * Applies δ (a level trim: 0.5 is neutral, each 0.1 adds 3 dB), τ (the release time constant, as the
-   * paper's τ at 60 frames/s: −(1/60)/ln τ s) and γ (the band scale).
+   * paper's τ at 60 frames/s: −(1/60)/ln τ s) and γ (the band scale, or `'auto'` to follow the voice's
+   * estimated vocal-tract factor; switching to `'auto'` keeps what has been heard).
    *
    * @param options - Resolved options.
    * @param sampleRate - Sample rate in Hz (unchanged).
@@ -171,12 +184,14 @@ export class DefaultModel {
     const attackS = releaseS * DEFAULT_MODEL_TUNING.attackRatio;
     this.releaseRate = releaseS > 0 ? 1 - Math.exp(-hopSeconds / releaseS) : 1;
     this.attackRate = attackS > 0 ? 1 - Math.exp(-hopSeconds / attackS) : 1;
-    this.setGamma(options.vocalTract, sampleRate);
+    this.vocalTract.retime(hopSeconds);
+    this.autoGamma = options.vocalTract === 'auto';
+    this.setGamma(options.vocalTract === 'auto' ? this.vocalTract.gamma : options.vocalTract);
   }
 
-  private setGamma(gamma: number, sampleRate: number): void {
+  private setGamma(gamma: number): void {
     this.gamma = gamma;
-    const binHz = sampleRate / this.fftSize;
+    const binHz = this.sampleRate / this.fftSize;
     const last = this.fftSize >> 1;
     const bin = (hz: number) => Math.min(last, Math.max(1, Math.round(hz / binHz)));
     const t = DEFAULT_MODEL_TUNING;
@@ -187,13 +202,15 @@ export class DefaultModel {
     });
     this.bands[12] = bin(t.speechBand[0]);
     this.bands[13] = bin(t.speechBand[1]);
-    let top = 0;
+    let top = this.autoGamma ? this.formantSpacing.topBin + 1 : 0;
     for (const edge of this.bands) top = Math.max(top, edge);
-    this.activeBins = this.withSpectrum ? last : top;
+    this.activeBins = this.withSpectrum ? last : Math.min(last, top);
   }
 
-  /** Forgets floors, peaks, means and smoothing. */
+  /** Forgets floors, peaks, smoothing and the voice's estimated γ. */
   reset(): void {
+    this.vocalTract.reset();
+    if (this.autoGamma) this.setGamma(this.vocalTract.gamma);
     this.primed = false;
     this.framesSeen = 0;
     this.sawDigitalSilence = false;
@@ -274,6 +291,13 @@ export class DefaultModel {
     const rounding = lowDb - highDb;
     const voicedVowel = t.kissLevelGain > 0 ? clamp01(openLevel * t.kissLevelGain) : 1;
     const kissTarget = clamp01((rounding - t.roundStartDb) / t.roundSpanDb) * gate * voicedVowel;
+
+    if (this.autoGamma && gate >= t.vowelGate && openLevel >= t.vowelLevel) {
+      this.vocalTract.addSpacing(this.formantSpacing.measure(power));
+      const estimate = this.vocalTract.gamma;
+      // The new bands apply from the next frame on; small steps are not worth moving the bin edges for.
+      if (Math.abs(estimate - this.gamma) >= t.gammaStep) this.setGamma(estimate);
+    }
 
     const fricativeGate = hasSignal
       ? clamp01((fricativeDb - this.fricativeFloor - t.gateLowDb) / (t.gateHighDb - t.gateLowDb))

@@ -27,6 +27,12 @@ export {
   type ResolvedOptions,
 } from './options.js';
 export { PaperModel } from './paper-model.js';
+export {
+  FormantSpacing,
+  VocalTractEstimator,
+  VOCAL_TRACT_ESTIMATION,
+  REFERENCE_FORMANT_SPACING_HZ,
+} from './vocal-tract.js';
 export { LipSyncEngine, analyzeBuffer, copyFrame, type LipSyncFrame, type FrameListener } from './engine.js';
 export {
   PAPER_RIG,

@@ -13,8 +13,11 @@ export interface LipSyncOptions {
   sensitivity?: number;
   /** Smoothing τ in [0, 1), applied once per analysis frame; default: the preset's (paper 0.6). */
   smoothing?: number;
-  /** Vocal-tract length factor γ in [0.5, 2] that scales the band edges; default: the preset's (paper 1). */
-  vocalTract?: number;
+  /**
+   * Vocal-tract length factor γ in [0.5, 2] that scales the band edges, or `'auto'` (default model only) to
+   * estimate it from the voice's formant spacing as it speaks; default: the preset's (default `'auto'`, paper 1).
+   */
+  vocalTract?: number | 'auto';
   /** Analysis window in samples, a power of two in 32 … 32768; default: the preset's (paper 1024). */
   fftSize?: number;
   /** Analysis frames per second of audio time, in Hz (> 0); default: the preset's (paper 60). Ignored when `hopSize` is set. */
@@ -39,8 +42,8 @@ export interface ResolvedOptions {
   readonly sensitivity: number;
   /** Smoothing τ per frame. */
   readonly smoothing: number;
-  /** Vocal-tract factor γ. */
-  readonly vocalTract: number;
+  /** Vocal-tract factor γ, or `'auto'` (default model only). */
+  readonly vocalTract: number | 'auto';
   /** Window length in samples. */
   readonly fftSize: number;
   /** Frames per second of audio time, or `null` when a hop in samples is set. */
@@ -71,6 +74,14 @@ const KNOWN_KEYS = new Set<string>([
 function finiteInRange(name: string, value: number, min: number, max: number, unit = ''): number {
   if (typeof value !== 'number' || !Number.isFinite(value) || value < min || value > max) {
     throw new LipSyncError(`${name} must be a number in [${min}, ${max}]${unit} (got ${String(value)})`);
+  }
+  return value;
+}
+
+function resolveVocalTract(value: number | 'auto', model: ModelName, preset: PresetName): number | 'auto' {
+  if (value !== 'auto') return finiteInRange('vocalTract', value, 0.5, 2);
+  if (model !== 'default') {
+    throw new LipSyncError(`vocalTract 'auto' needs the default model (preset "${preset}" takes a number in [0.5, 2])`);
   }
   return value;
 }
@@ -126,7 +137,7 @@ export function resolveOptions(options: LipSyncOptions = {}): ResolvedOptions {
     model: preset.model,
     sensitivity: finiteInRange('sensitivity', options.sensitivity ?? preset.sensitivity, -10, 10),
     smoothing: finiteInRange('smoothing', options.smoothing ?? preset.smoothing, 0, 0.999),
-    vocalTract: finiteInRange('vocalTract', options.vocalTract ?? preset.vocalTract, 0.5, 2),
+    vocalTract: resolveVocalTract(options.vocalTract ?? preset.vocalTract, preset.model, presetName),
     fftSize,
     frameRate,
     hopSize,

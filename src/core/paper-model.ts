@@ -55,7 +55,9 @@ export class PaperModel {
   }
 
   private configure(options: ResolvedOptions, sampleRate: number): void {
-    bandBins(options.bandEdges, options.vocalTract, options.fftSize, sampleRate, this.bins);
+    // resolveOptions lets 'auto' through for the default model only.
+    const gamma = options.vocalTract === 'auto' ? 1 : options.vocalTract;
+    bandBins(options.bandEdges, gamma, options.fftSize, sampleRate, this.bins);
     // Without a spectrum to show, only the bins the bands read need the logarithm.
     this.decibelBins = options.includeSpectrum
       ? this.analyser.frequencyBinCount

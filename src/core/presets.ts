@@ -16,8 +16,11 @@ export interface PresetParameters {
   readonly sensitivity: number;
   /** Smoothing τ of eq. (1) in [0, 1), applied once per analysis frame. */
   readonly smoothing: number;
-  /** Vocal-tract length factor γ that scales the band edges (1 female, 0.8 male in the paper). */
-  readonly vocalTract: number;
+  /**
+   * Vocal-tract length factor γ that scales the band edges (1 female, 0.8 male in the paper), or `'auto'`:
+   * estimated from the voice (default model only, see `VocalTractEstimator`).
+   */
+  readonly vocalTract: number | 'auto';
   /** Analysis window length in samples (the AnalyserNode's fftSize). */
   readonly fftSize: number;
   /** Analysis frames per second of audio time, in Hz. */
@@ -30,8 +33,9 @@ export interface PresetParameters {
  * The named presets.
  *
  * - `default`: the project's model, which needs no tuning: noise-floor tracking, automatic level, a
- *   speech gate, 20 ms windows and attack/release smoothing in audio time, 100 frames/s. δ is a level
- *   trim (0.5 neutral), τ sets the release time as the paper's τ would at 60 frames/s, γ scales its bands;
+ *   speech gate, 16 ms windows and attack/release smoothing in audio time, 100 frames/s, γ estimated from
+ *   the voice. δ is a level trim (0.5 neutral), τ sets the release time as the paper's τ would at 60 frames/s,
+ *   a number for γ overrides the estimate;
  *   fftSize and bandEdges do not apply to it.
  * - `paper`: Llorach et al. (2016) exactly as the authors' code runs in a browser page:
  *   δ 0.5, τ 0.6, γ 1, fftSize 1024, bands [0, 500, 700, 3000, 6000] Hz, one analyser read
@@ -43,7 +47,7 @@ export const PRESETS = {
     model: 'default',
     sensitivity: 0.5,
     smoothing: 0.4,
-    vocalTract: 1,
+    vocalTract: 'auto',
     fftSize: 1024,
     frameRate: 100,
     bandEdges: PAPER_BAND_EDGES_HZ,

@@ -534,7 +534,9 @@ export class LipSyncNode {
       this.energies = new Float64Array(options.bandEdges.length - 1);
       this.bins = new Int32Array(options.bandEdges.length);
     }
-    bandBins(options.bandEdges, options.vocalTract, options.fftSize, this.context.sampleRate, this.bins as Int32Array);
+    // resolveOptions lets 'auto' through for the default model only, and this path runs the paper model.
+    const gamma = options.vocalTract === 'auto' ? 1 : options.vocalTract;
+    bandBins(options.bandEdges, gamma, options.fftSize, this.context.sampleRate, this.bins as Int32Array);
   }
 
   private stopAnalyser(): void {

@@ -68,7 +68,7 @@ describe('test vectors', () => {
       }
       return;
     }
-    const bins = bandBins(options.bandEdges, options.vocalTract, options.fftSize, input.sampleRate);
+    const bins = bandBins(options.bandEdges, options.vocalTract as number, options.fftSize, input.sampleRate);
     expect([...bins]).toEqual(expected.bandBins);
 
     const analyser = new SpectrumAnalyser(options.fftSize, options.smoothing);

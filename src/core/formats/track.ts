@@ -12,8 +12,8 @@ export interface TrackMetadata {
   readonly frameRate: number;
   /** Engine preset name. */
   readonly preset: string;
-  /** Engine parameters in force (sensitivity δ, smoothing τ, vocal-tract γ, fftSize, analysis frame rate in Hz, band edges in Hz). */
-  readonly params: Readonly<Record<string, number | readonly number[]>>;
+  /** Engine parameters in force (sensitivity δ, smoothing τ, vocal-tract γ as a number or `auto`, fftSize, analysis frame rate in Hz, band edges in Hz). */
+  readonly params: Readonly<Record<string, number | string | readonly number[]>>;
   /** Name and version of the program that wrote the file, e.g. `lipsync-live 0.1.0`. */
   readonly generator: string;
 }

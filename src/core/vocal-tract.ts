@@ -1,0 +1,257 @@
+/**
+ * Automatic vocal-tract factor γ: the formant spacing of the voice, measured on vowel frames and
+ * compared with a reference voice.
+ *
+ * A uniform tube of length L closed at the glottis resonates at Fn = (2n − 1)·c / 4L, so its formants are
+ * spaced ΔF = c / 2L apart; a shorter vocal tract (a child, most women) spaces them further apart. Per frame
+ * the first three formants come from a linear-prediction (LPC) envelope of the 0–5 kHz power spectrum,
+ * ΔF is their least-squares spacing under Fn = (n − ½)·ΔF, and γ = ΔF / ΔF_ref. One frame's ΔF moves with the
+ * vowel (F1 and F2 are articulation); its median over many vowels is the speaker's (F3 carries most weight).
+ */
+export const VOCAL_TRACT_ESTIMATION = {
+  /** Upper edge of the spectrum the formants are read from, in Hz (F1–F3 of any adult or child voice lie below). */
+  analysisBandHz: 5000,
+  /** LPC order: two poles per formant for up to six formants in the analysis band. */
+  lpcOrder: 12,
+  /** First-order pre-emphasis coefficient (a +6 dB/octave tilt that flattens the glottal source). */
+  preEmphasis: 0.97,
+  /** Points at which the LPC envelope is evaluated between 0 Hz and the analysis band's top. */
+  envelopePoints: 128,
+  /** Envelope peaks below this are the voice source, not a formant, in Hz. */
+  minFormantHz: 150,
+  /** Speed of sound in the warm, moist air of the vocal tract, in cm/s. */
+  speedOfSoundCmPerS: 35000,
+  /**
+   * Length of the reference vocal tract at γ = 1, in cm: a typical adult man's (textbook 17–18 cm; women's are
+   * about 14.5–15 cm). Chosen by measurement among 15–18 cm: the default model's bands work best there (see
+   * eval/README.md), so women's voices come out near γ 1.1 and children's higher.
+   */
+  referenceLengthCm: 17,
+  /** Lowest and highest γ the estimate may reach (symmetric in ln γ, so the prior's median is exactly 1). */
+  gammaRange: [0.625, 1.6],
+  /** Resolution of the running median, in bins over ln γ across `gammaRange`. */
+  histogramBins: 96,
+  /** Memory of the running median, in s of accepted vowel frames (older frames fade with this time constant). */
+  memorySeconds: 20,
+  /** Weight of the prior around γ = 1 at the start, in s of accepted vowel frames: the voice soon outweighs it. */
+  priorSeconds: 0.2,
+  /** Spread of the prior, as the standard deviation of ln γ (a bell, so the median leaves 1 gradually). */
+  priorSpread: 0.1,
+} as const;
+
+/** Formant spacing ΔF of the reference vocal tract, in Hz (c / 2L). */
+export const REFERENCE_FORMANT_SPACING_HZ =
+  VOCAL_TRACT_ESTIMATION.speedOfSoundCmPerS / (2 * VOCAL_TRACT_ESTIMATION.referenceLengthCm);
+
+/**
+ * Reads the first three formants of one frame from its power spectrum and returns their spacing.
+ * Allocation-free after construction; one instance per sample rate and transform length.
+ */
+export class FormantSpacing {
+  /** Highest spectrum bin read (the analysis band's top); the caller's spectrum must reach it. */
+  readonly topBin: number;
+  /** The first three formants of the last frame that had three, in Hz. */
+  readonly formants = new Float64Array(3);
+  private readonly effectiveRate: number;
+  private readonly cosines: Float64Array;
+  private readonly emphasis: Float64Array;
+  private readonly envelopeCos: Float64Array;
+  private readonly envelopeSin: Float64Array;
+  private readonly autocorrelation: Float64Array;
+  private readonly predictor: Float64Array;
+  private readonly previous: Float64Array;
+  private readonly envelope: Float64Array;
+
+  /**
+   * @param binHz - Spacing of the spectrum's bins in Hz (sample rate / transform length).
+   * @param bins - Number of bins the spectrum has (transform length / 2).
+   */
+  constructor(binHz: number, bins: number) {
+    const e = VOCAL_TRACT_ESTIMATION;
+    this.topBin = Math.max(e.lpcOrder + 1, Math.min(bins - 1, Math.floor(e.analysisBandHz / binHz)));
+    const top = this.topBin;
+    // Bins 0 … top of a power spectrum are, by Wiener–Khinchin, the autocorrelation of the signal low-passed
+    // at top·binHz and sampled at twice that rate: LPC on them models only the formant region.
+    this.effectiveRate = 2 * top * binHz;
+    const order = e.lpcOrder;
+    this.cosines = new Float64Array((order + 1) * (top + 1));
+    this.emphasis = new Float64Array(top + 1);
+    for (let k = 0; k <= top; k++) {
+      const omega = (Math.PI * k) / top;
+      const endpoint = k === 0 || k === top ? 0.5 : 1;
+      this.emphasis[k] = endpoint * (1 + e.preEmphasis * e.preEmphasis - 2 * e.preEmphasis * Math.cos(omega));
+      for (let m = 0; m <= order; m++) this.cosines[m * (top + 1) + k] = Math.cos(omega * m);
+    }
+    const points = e.envelopePoints;
+    this.envelopeCos = new Float64Array((points + 1) * (order + 1));
+    this.envelopeSin = new Float64Array((points + 1) * (order + 1));
+    for (let j = 0; j <= points; j++) {
+      for (let m = 0; m <= order; m++) {
+        this.envelopeCos[j * (order + 1) + m] = Math.cos((Math.PI * j * m) / points);
+        this.envelopeSin[j * (order + 1) + m] = Math.sin((Math.PI * j * m) / points);
+      }
+    }
+    this.autocorrelation = new Float64Array(order + 1);
+    this.predictor = new Float64Array(order + 1);
+    this.previous = new Float64Array(order + 1);
+    this.envelope = new Float64Array(points + 1);
+  }
+
+  /**
+   * The least-squares formant spacing of one frame, ΔF = Σ (n − ½)·Fn / Σ (n − ½)² over F1–F3, in Hz,
+   * or NaN when the envelope has fewer than three peaks above the voice source.
+   *
+   * @param power - Power spectrum of the frame (any scale), bins 0 … {@link FormantSpacing.topBin} at least.
+   */
+  measure(power: ArrayLike<number>): number {
+    const e = VOCAL_TRACT_ESTIMATION;
+    const order = e.lpcOrder;
+    const top = this.topBin;
+    const r = this.autocorrelation;
+    for (let m = 0; m <= order; m++) {
+      const row = m * (top + 1);
+      let sum = 0;
+      for (let k = 0; k <= top; k++) {
+        sum += (power[k] as number) * (this.emphasis[k] as number) * (this.cosines[row + k] as number);
+      }
+      r[m] = sum;
+    }
+    const r0 = r[0] as number;
+    if (!(r0 > 0) || !Number.isFinite(r0)) return Number.NaN;
+    // Levinson–Durbin; a white-noise floor of 1e-9 of the power keeps the recursion stable.
+    const a = this.predictor;
+    const before = this.previous;
+    a.fill(0);
+    a[0] = 1;
+    let error = r0 * (1 + 1e-9);
+    for (let i = 1; i <= order; i++) {
+      let acc = r[i] as number;
+      for (let j = 1; j < i; j++) acc += (a[j] as number) * (r[i - j] as number);
+      const reflection = -acc / error;
+      before.set(a);
+      for (let j = 1; j < i; j++) a[j] = (before[j] as number) + reflection * (before[i - j] as number);
+      a[i] = reflection;
+      error *= 1 - reflection * reflection;
+      if (!(error > 0)) return Number.NaN;
+    }
+    const points = e.envelopePoints;
+    const envelope = this.envelope;
+    for (let j = 0; j <= points; j++) {
+      const row = j * (order + 1);
+      let re = 0;
+      let im = 0;
+      for (let m = 0; m <= order; m++) {
+        re += (a[m] as number) * (this.envelopeCos[row + m] as number);
+        im -= (a[m] as number) * (this.envelopeSin[row + m] as number);
+      }
+      envelope[j] = -Math.log(re * re + im * im);
+    }
+    const hzPerPoint = this.effectiveRate / 2 / points;
+    let found = 0;
+    for (let j = 1; j < points && found < 3; j++) {
+      const here = envelope[j] as number;
+      const left = envelope[j - 1] as number;
+      const right = envelope[j + 1] as number;
+      if (!(here > left && here >= right)) continue;
+      const curvature = left - 2 * here + right;
+      const offset = curvature < 0 ? (0.5 * (left - right)) / curvature : 0;
+      const hz = (j + offset) * hzPerPoint;
+      if (hz < e.minFormantHz) continue;
+      this.formants[found++] = hz;
+    }
+    if (found < 3) return Number.NaN;
+    const f = this.formants;
+    return (0.5 * (f[0] as number) + 1.5 * (f[1] as number) + 2.5 * (f[2] as number)) / 8.75;
+  }
+}
+
+/**
+ * A running median of per-frame γ = ΔF / ΔF_ref with exponential forgetting, started from a prior at γ = 1.
+ * The median ignores the frames whose formants were misread (one formant missed or split), and the
+ * forgetting lets it follow a new speaker within {@link VOCAL_TRACT_ESTIMATION.memorySeconds}.
+ */
+export class VocalTractEstimator {
+  private readonly weights: Float64Array;
+  private decay = 1;
+  private priorWeight = 1;
+  private readonly logMin: number;
+  private readonly logStep: number;
+  private total = 0;
+  private current = 1;
+
+  /** @param frameSeconds - Audio time between the frames that may be added, in s. */
+  constructor(frameSeconds: number) {
+    const e = VOCAL_TRACT_ESTIMATION;
+    this.weights = new Float64Array(e.histogramBins);
+    this.retime(frameSeconds);
+    this.logMin = Math.log(e.gammaRange[0]);
+    this.logStep = (Math.log(e.gammaRange[1]) - this.logMin) / e.histogramBins;
+    this.reset();
+  }
+
+  /**
+   * Sets the audio time between frames (the memory and the prior stay the same in seconds).
+   *
+   * @param frameSeconds - Audio time between the frames that may be added, in s.
+   */
+  retime(frameSeconds: number): void {
+    const e = VOCAL_TRACT_ESTIMATION;
+    this.decay = Math.exp(-frameSeconds / e.memorySeconds);
+    this.priorWeight = e.priorSeconds / frameSeconds;
+  }
+
+  /** Forgets every frame and returns to the prior (γ = 1). */
+  reset(): void {
+    const spread = VOCAL_TRACT_ESTIMATION.priorSpread;
+    let sum = 0;
+    for (let i = 0; i < this.weights.length; i++) {
+      const logGamma = this.logMin + (i + 0.5) * this.logStep;
+      this.weights[i] = Math.exp(-0.5 * (logGamma / spread) ** 2);
+      sum += this.weights[i] as number;
+    }
+    for (let i = 0; i < this.weights.length; i++)
+      this.weights[i] = ((this.weights[i] as number) * this.priorWeight) / sum;
+    this.total = this.priorWeight;
+    this.current = 1;
+  }
+
+  /** The current estimate of γ. */
+  get gamma(): number {
+    return this.current;
+  }
+
+  /**
+   * Adds one vowel frame's formant spacing and updates the estimate.
+   *
+   * @param spacingHz - ΔF of the frame in Hz; a non-finite value is ignored.
+   */
+  addSpacing(spacingHz: number): void {
+    if (!Number.isFinite(spacingHz) || spacingHz <= 0) return;
+    const weights = this.weights;
+    for (let i = 0; i < weights.length; i++) weights[i] = (weights[i] as number) * this.decay;
+    this.total *= this.decay;
+    this.add(spacingHz / REFERENCE_FORMANT_SPACING_HZ, 1);
+    this.current = this.median();
+  }
+
+  private add(gamma: number, weight: number): void {
+    const position = (Math.log(gamma) - this.logMin) / this.logStep;
+    const bin = Math.min(this.weights.length - 1, Math.max(0, Math.floor(position)));
+    this.weights[bin] = (this.weights[bin] as number) + weight;
+    this.total += weight;
+  }
+
+  private median(): number {
+    const half = this.total / 2;
+    let below = 0;
+    for (let i = 0; i < this.weights.length; i++) {
+      const weight = this.weights[i] as number;
+      if (below + weight >= half && weight > 0) {
+        const within = (half - below) / weight;
+        return Math.exp(this.logMin + (i + within) * this.logStep);
+      }
+      below += weight;
+    }
+    return 1;
+  }
+}
