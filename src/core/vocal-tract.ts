@@ -19,6 +19,8 @@ export const VOCAL_TRACT_ESTIMATION = {
   envelopePoints: 128,
   /** Envelope peaks below this are the voice source, not a formant, in Hz. */
   minFormantHz: 150,
+  /** Envelope peaks wider than this (−3 dB bandwidth) are not formants, in Hz. */
+  maxBandwidthHz: 500,
   /** Speed of sound in the warm, moist air of the vocal tract, in cm/s. */
   speedOfSoundCmPerS: 35000,
   /**
@@ -156,7 +158,10 @@ export class FormantSpacing {
       const curvature = left - 2 * here + right;
       const offset = curvature < 0 ? (0.5 * (left - right)) / curvature : 0;
       const hz = (j + offset) * hzPerPoint;
-      if (hz < e.minFormantHz) continue;
+      // A resonance is a sharp peak: the parabola through the log envelope falls by half its power (ln 2)
+      // within ±bandwidth/2. Broad humps are the source spectrum or the ripple of a flat spectrum.
+      const bandwidth = curvature < 0 ? 2 * Math.sqrt((2 * Math.LN2) / -curvature) * hzPerPoint : Infinity;
+      if (hz < e.minFormantHz || bandwidth > e.maxBandwidthHz) continue;
       this.formants[found++] = hz;
     }
     if (found < 3) return Number.NaN;
