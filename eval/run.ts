@@ -6,7 +6,7 @@
  *   --corpus DIR   corpus folder (default eval/corpus, the committed one)
  *   --out DIR      results folder (default eval/results)
  *   --no-wawa      skip wawa-lipsync in Chromium (it plays every file in real time)
- *   --variants a,b variants to run (default all: orig,44k1,48k,white20,speech20)
+ *   --variants a,b variants to run (default all: orig,44k1,48k,white20,speech20,formants85,formants120)
  *   --plot ID      item drawn in the SVG (default: the first item)
  *   --write-thresholds  only measure every preset on the committed corpus and rewrite
  *                  eval/baseline-thresholds.json (the regression floor of the tests)
@@ -117,20 +117,20 @@ function groupTable(results: readonly SystemResult[], groups: readonly string[])
 }
 
 function variantTable(byVariant: ReadonlyMap<VariantName, SystemResult[]>): string {
-  const variants = [...byVariant.keys()];
   const lines = [
-    `| system | ${variants.map((v) => `${v} open_r / lag / closure / rest / jitter`).join(' | ')} |`,
-    `|---|${variants.map(() => '---').join('|')}|`,
+    '| variant | system | open_r | lag | round_auc | closure | rest | jitter | fricative_auc |',
+    '|---|---|---|---|---|---|---|---|---|',
   ];
   const systems = (byVariant.get('orig') ?? []).map((r) => r.system);
-  for (const system of systems) {
-    const cells = variants.map((v) => {
-      const result = byVariant.get(v)?.find((r) => r.system === system);
-      if (!result) return '–';
-      const p = result.pooled;
-      return `${fixed(p.openR)} / ${lag(p.bestLagMs)} / ${fixed(p.closureRate)} / ${fixed(p.restRate)} / ${fixed(p.jitter)}`;
-    });
-    lines.push(`| ${system} | ${cells.join(' | ')} |`);
+  for (const [variant, results] of byVariant) {
+    if (variant === 'orig') continue;
+    for (const system of systems) {
+      const p = results.find((r) => r.system === system)?.pooled;
+      if (!p) continue;
+      lines.push(
+        `| ${variant} | ${system} | ${fixed(p.openR)} | ${lag(p.bestLagMs)} | ${fixed(p.roundAuc)} | ${fixed(p.closureRate)} | ${fixed(p.restRate)} | ${fixed(p.jitter)} | ${fixed(p.fricativeAuc)} |`,
+      );
+    }
   }
   return lines.join('\n');
 }
@@ -271,8 +271,7 @@ async function main(): Promise<void> {
       '',
     );
   out.push('### By language and sex (open_r / closure / rest)', '', groupTable(orig, groups), '');
-  if (byVariant.size > 1)
-    out.push('### Variants (open_r / lag / closure / rest / jitter)', '', variantTable(byVariant), '');
+  if (byVariant.size > 1) out.push('### Variants (pooled)', '', variantTable(byVariant), '');
   out.push(
     `Results: ${join(args.out, `${name}.json`)}; plot: ${join(args.out, svgName)} (${((Date.now() - started) / 1000).toFixed(0)} s)`,
   );

@@ -23,7 +23,7 @@ export const GAMMA_GRID = [0.6, 0.7, 0.8, 0.9, 1, 1.1, 1.2, 1.3, 1.4] as const;
 export const NOISE_SNR_DB = 20;
 
 /** The variants the harness derives from a corpus. */
-export const VARIANT_NAMES = ['orig', '44k1', '48k', 'white20', 'speech20'] as const;
+export const VARIANT_NAMES = ['orig', '44k1', '48k', 'white20', 'speech20', 'formants85', 'formants120'] as const;
 /** One of {@link VARIANT_NAMES}. */
 export type VariantName = (typeof VARIANT_NAMES)[number];
 
@@ -34,12 +34,26 @@ export const VARIANT_DOC: Readonly<Record<VariantName, string>> = {
   '48k': 'resampled to 48000 Hz (windowed sinc)',
   white20: `seeded Gaussian white noise at ${NOISE_SNR_DB} dB SNR (speech power over the labelled speech)`,
   speech20: `seeded speech-shaped noise (the item's long-term spectrum) at ${NOISE_SNR_DB} dB SNR`,
+  formants85:
+    'every frequency × 0.85 (played 15 % slower, resampled back to the file’s rate, labels stretched): a longer vocal tract, a deep voice',
+  formants120:
+    'every frequency × 1.2 (played 20 % faster, resampled back, labels compressed): a shorter vocal tract, a child-like voice',
 };
 
-/** Makes one variant of every item; labels are unchanged. */
+/** Frequency factor of each formant-scaling variant. */
+export const FORMANT_SCALE: Readonly<Partial<Record<VariantName, number>>> = { formants85: 0.85, formants120: 1.2 };
+
+/** Makes one variant of every item; labels are unchanged except for the formant-scaling variants. */
 export function makeVariant(items: readonly CorpusItem[], variant: VariantName): CorpusItem[] {
   return items.map((item) => {
     let { samples, sampleRate } = item;
+    const scale = FORMANT_SCALE[variant];
+    if (scale !== undefined) {
+      // Read at `scale` times the rate, every frequency (F0 and formants alike) and every duration scale with it.
+      samples = resample(samples, sampleRate * scale, sampleRate);
+      const labels = item.labels.map((phone) => ({ ...phone, start: phone.start / scale, end: phone.end / scale }));
+      return { ...item, samples, sampleRate, variant, labels, duration: item.duration / scale };
+    }
     if (variant === '44k1' || variant === '48k') {
       const rate = variant === '44k1' ? 44100 : 48000;
       samples = resample(samples, sampleRate, rate);
@@ -115,6 +129,19 @@ export function runNodeSystems(
   for (const name of PRESET_NAMES) {
     const tracks = items.map((item) => engineTrack(item, { preset: name }));
     results.push(scoreSystem(name, `preset "${name}" (${describeOptions({ preset: name })})`, items, tracks, targets));
+    if (PRESETS[name].vocalTract === 'auto') {
+      const fixedTracks = items.map((item) => engineTrack(item, { preset: name, vocalTract: 1 }));
+      const options = { preset: name, vocalTract: 1 };
+      results.push(
+        scoreSystem(
+          `${name} γ1`,
+          `preset "${name}" with γ fixed at 1 instead of estimated (${describeOptions(options)})`,
+          items,
+          fixedTracks,
+          targets,
+        ),
+      );
+    }
   }
   const paper = PRESETS.paper;
   const sameAsPaperAt = (gamma: number) =>

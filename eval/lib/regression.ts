@@ -5,7 +5,7 @@ import { scoreItem, type PooledScore } from './score.js';
 import { engineTrack } from './systems.js';
 
 /** Variants the regression test measures. */
-export const REGRESSION_VARIANTS: readonly VariantName[] = ['orig', '48k', 'white20'];
+export const REGRESSION_VARIANTS: readonly VariantName[] = ['orig', '48k', 'white20', 'formants120'];
 /** How far below the measured value a "higher is better" threshold sits. */
 export const REGRESSION_MARGIN = 0.02;
 /** How far the pooled lag may move later than measured, in ms. */
