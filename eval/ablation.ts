@@ -1,12 +1,14 @@
 /**
  * `npm run eval:ablation`: what each mechanism of the `default` model is worth. Scores `default` as it is
  * and with one mechanism switched off at a time (by overriding its constants in DEFAULT_MODEL_TUNING),
- * on the original files and with white noise at 20 dB SNR. Prints a Markdown table on stdout.
+ * on the original files, with white noise at 20 dB SNR and with every frequency raised by 20 % (a shorter
+ * vocal tract). Prints a Markdown table on stdout.
  *
- * Options: --corpus DIR (default eval/corpus), --variants a,b (default orig,white20).
+ * Options: --corpus DIR (default eval/corpus), --variants a,b (default orig,white20,formants120).
  */
 import { fileURLToPath } from 'node:url';
 import { DEFAULT_MODEL_TUNING } from '../src/core/default-model.js';
+import type { LipSyncOptions } from '../src/core/index.js';
 import { loadCorpus, readVisemeTable } from './lib/corpus.js';
 import { makeVariant, scoreSystem, type VariantName } from './lib/evaluate.js';
 import { engineTrack } from './lib/systems.js';
@@ -14,8 +16,13 @@ import { engineTrack } from './lib/systems.js';
 const EVAL_DIR = fileURLToPath(new URL('.', import.meta.url));
 
 /** Each ablation: what is switched off, and the constants that switch it off. */
-const ABLATIONS: readonly { name: string; overrides: Partial<Record<keyof typeof DEFAULT_MODEL_TUNING, unknown>> }[] = [
+const ABLATIONS: readonly {
+  name: string;
+  overrides: Partial<Record<keyof typeof DEFAULT_MODEL_TUNING, unknown>>;
+  options?: LipSyncOptions;
+}[] = [
   { name: 'default (all mechanisms)', overrides: {} },
+  { name: 'γ fixed at 1 instead of estimated from the voice', overrides: {}, options: { vocalTract: 1 } },
   { name: 'no first-formant weight', overrides: { f1Floor: 1 } },
   { name: 'no relative gate (peak assumption, 35 dB rule)', overrides: { initialPeakDb: -200, relativeGateDb: 200 } },
   { name: 'no noise-floor gate', overrides: { gateLowDb: -200, gateHighDb: -190 } },
@@ -29,7 +36,7 @@ function argument(name: string, fallback: string): string {
 }
 
 const corpusDir = argument('--corpus', `${EVAL_DIR}corpus`);
-const variants = argument('--variants', 'orig,white20').split(',') as VariantName[];
+const variants = argument('--variants', 'orig,white20,formants120').split(',') as VariantName[];
 const corpus = loadCorpus(corpusDir, readVisemeTable(`${EVAL_DIR}visemes.json`));
 const tuning = DEFAULT_MODEL_TUNING as unknown as Record<string, unknown>;
 const original = { ...tuning };
@@ -41,7 +48,7 @@ for (const ablation of ABLATIONS) {
   Object.assign(tuning, original, ablation.overrides);
   for (const variant of variants) {
     const items = variant === 'orig' ? corpus.items : makeVariant(corpus.items, variant);
-    const tracks = items.map((item) => engineTrack(item, { preset: 'default' }));
+    const tracks = items.map((item) => engineTrack(item, { preset: 'default', ...ablation.options }));
     const { pooled: p } = scoreSystem('default', ablation.name, items, tracks, corpus.visemes.targets);
     console.log(
       `| ${ablation.name} | ${variant} | ${fmt(p.openR)} | ${fmt(p.openR0)} | ${p.bestLagMs >= 0 ? '+' : ''}${p.bestLagMs} ms | ${fmt(p.roundAuc)} | ${fmt(p.closureRate)} | ${fmt(p.restRate)} | ${fmt(p.jitter)} | ${fmt(p.fricativeAuc)} |`,
