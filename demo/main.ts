@@ -100,12 +100,30 @@ const sliders = {
   smoothing: element<HTMLInputElement>('smoothing'),
   vocalTract: element<HTMLInputElement>('vocalTract'),
 };
+const vocalTractAuto = element<HTMLInputElement>('vocalTract-auto');
+/** The γ last shown while it is estimated, to touch the page only when it moves. */
+let shownEstimate = '';
+
+/** Whether γ is estimated: the box is ticked and the preset's model is the one that can estimate it. */
+function gammaIsAuto(): boolean {
+  return vocalTractAuto.checked && PRESETS[presetSelect.value as PresetName].model === 'default';
+}
+/** The γ in use: the live estimate (the frame's energies[5]) when automatic, else the slider's. */
+function gammaInUse(): number {
+  if (!gammaIsAuto()) return Number(sliders.vocalTract.value);
+  const estimate = lipsync?.weights.energies?.[5];
+  return typeof estimate === 'number' && Number.isFinite(estimate) ? estimate : 1;
+}
 
 function showPreset(name: PresetName): void {
   const preset = PRESETS[name];
   sliders.sensitivity.value = String(preset.sensitivity);
   sliders.smoothing.value = String(preset.smoothing);
-  sliders.vocalTract.value = String(preset.vocalTract);
+  const auto = preset.vocalTract === 'auto';
+  vocalTractAuto.checked = auto;
+  vocalTractAuto.disabled = preset.model !== 'default';
+  sliders.vocalTract.value = auto ? '1' : String(preset.vocalTract);
+  sliders.vocalTract.disabled = auto;
   showSliderValues();
 }
 function showSliderValues(): void {
@@ -114,15 +132,17 @@ function showSliderValues(): void {
     `${Number(sliders.sensitivity.value).toFixed(2)} (dimensionless; preset ${preset.sensitivity})`;
   element('smoothing-value').textContent =
     `${Number(sliders.smoothing.value).toFixed(2)} per analysis frame (preset ${preset.smoothing})`;
-  element('vocalTract-value').textContent =
-    `${Number(sliders.vocalTract.value).toFixed(2)} × band edges (preset ${preset.vocalTract})`;
+  shownEstimate = gammaIsAuto() ? gammaInUse().toFixed(2) : '';
+  element('vocalTract-value').textContent = gammaIsAuto()
+    ? `${shownEstimate} × band edges, estimated from the voice (preset ${preset.vocalTract})`
+    : `${Number(sliders.vocalTract.value).toFixed(2)} × band edges (preset ${preset.vocalTract})`;
 }
 function currentOptions() {
   return {
     preset: presetSelect.value as PresetName,
     sensitivity: Number(sliders.sensitivity.value),
     smoothing: Number(sliders.smoothing.value),
-    vocalTract: Number(sliders.vocalTract.value),
+    vocalTract: gammaIsAuto() ? ('auto' as const) : Number(sliders.vocalTract.value),
   };
 }
 /** The visual lead for playback in ms: the chosen value while the toggle is on, else none. */
@@ -150,6 +170,11 @@ presetSelect.addEventListener('change', () => {
 });
 for (const slider of Object.values(sliders))
   slider.addEventListener('input', () => (showSliderValues(), applyOptions()));
+vocalTractAuto.addEventListener('change', () => {
+  sliders.vocalTract.disabled = gammaIsAuto();
+  showSliderValues();
+  applyOptions();
+});
 
 function applyOptions(): void {
   if (!lipsync) return;
@@ -251,6 +276,7 @@ async function createNode(ctx: AudioContext, levelMeter: AnalyserNode): Promise<
     backend: backendSelect.value as LipSyncBackend,
     workletUrl,
     includeSpectrum: true,
+    includeEnergies: true,
     listeners: {
       frame: onFrame,
       error: (error) => {
@@ -501,7 +527,8 @@ function drawSpectrum(): void {
   }
   c.strokeStyle = '#f0f0f0';
   c.setLineDash([4, 3]);
-  const gamma = Number(sliders.vocalTract.value);
+  const gamma = gammaInUse();
+  if (gammaIsAuto() && gamma.toFixed(2) !== shownEstimate) showSliderValues();
   c.beginPath();
   for (const edge of bandEdgesOf(presetSelect.value as PresetName)) {
     const x = ((edge * gamma) / SPECTRUM_MAX_HZ) * width;

@@ -106,6 +106,12 @@ describe('demo page in Chromium', () => {
     });
     expect(drawn).toBeGreaterThan(500);
     expect(await page.textContent('#level')).toMatch(/dBFS/);
+    // The default preset estimates γ from the voice: the box is ticked, the slider idle, the readout live.
+    expect(await page.isChecked('#vocalTract-auto')).toBe(true);
+    expect(await page.isDisabled('#vocalTract')).toBe(true);
+    const gammaText = (await page.textContent('#vocalTract-value')) as string;
+    expect(gammaText).toMatch(/^\d\.\d\d × band edges, estimated from the voice \(preset auto\)$/);
+    expect(Number(gammaText.slice(0, 4))).not.toBe(1);
     expect(await hook((demo) => demo.backend())).toBe('worklet');
     expect(await page.textContent('#backend-readout')).toMatch(/AudioWorklet, hop 256 samples/);
     // Frames carry their audio time: the readout is the message wait plus half the analysis window.
@@ -147,6 +153,9 @@ describe('demo page in Chromium', () => {
 
   it('changing the sensitivity δ changes the weights (paper preset)', async () => {
     await page.selectOption('#preset', 'paper');
+    // The paper's model takes γ as a number only.
+    expect(await page.isDisabled('#vocalTract-auto')).toBe(true);
+    expect(await page.isDisabled('#vocalTract')).toBe(false);
     const low = await meansWith('sensitivity', 0.1);
     const high = await meansWith('sensitivity', 0.9);
     expect(low.frames).toBeGreaterThan(200);
