@@ -27,6 +27,7 @@ export {
   type ResolvedOptions,
 } from './options.js';
 export { PaperModel } from './paper-model.js';
+export { DefaultModel, DEFAULT_MODEL_TUNING } from './default-model.js';
 export {
   FormantSpacing,
   VocalTractEstimator,

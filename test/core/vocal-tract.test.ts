@@ -1,7 +1,10 @@
 import { describe, expect, it } from 'vitest';
 import {
   analyzeBuffer,
+  DEFAULT_MODEL_TUNING,
   FormantSpacing,
+  LipSyncEngine,
+  type LipSyncFrame,
   LipSyncError,
   RealFft,
   REFERENCE_FORMANT_SPACING_HZ,
@@ -188,6 +191,26 @@ describe('automatic γ in the default model', () => {
   it('takes a number as an override that stays put', () => {
     const gammas = finalGamma(speech.sampleRate, 1.1);
     expect(new Set(gammas)).toEqual(new Set([1.1]));
+  });
+
+  it('keeps what it has heard through an override: setOptions back to auto resumes the estimate, not 1', () => {
+    const engine = new LipSyncEngine(speech.sampleRate, { preset: 'default', includeEnergies: true });
+    let gamma = Number.NaN;
+    const onFrame = (frame: LipSyncFrame) => void (gamma = frame.energies?.[5] as number);
+    const half = Math.floor(speech.samples.length / 2);
+    engine.push(speech.samples.subarray(0, half), onFrame);
+    const heard = gamma;
+    expect(heard).not.toBe(1);
+    engine.setOptions({ vocalTract: 1.3 });
+    engine.push(speech.samples.subarray(half), onFrame);
+    expect(gamma).toBe(1.3);
+    engine.setOptions({ vocalTract: 'auto' });
+    engine.push(new Float32Array(441), onFrame);
+    // The bands follow the estimate in steps of gammaStep, so the γ in use before may trail it by less than one.
+    expect(Math.abs(gamma - heard)).toBeLessThanOrEqual(DEFAULT_MODEL_TUNING.gammaStep);
+    engine.reset();
+    engine.push(new Float32Array(441), onFrame);
+    expect(gamma).toBe(1);
   });
 
   it('refuses auto for the paper presets with a prefixed message', () => {
