@@ -52,7 +52,7 @@ export const REFERENCE_FORMANT_SPACING_HZ =
 export class FormantSpacing {
   /** Highest spectrum bin read (the analysis band's top); the caller's spectrum must reach it. */
   readonly topBin: number;
-  /** The first three formants of the last frame that had three, in Hz. */
+  /** The formants F1–F3 of the last frame measured, in Hz (0 past the ones found). */
   readonly formants = new Float64Array(3);
   private readonly effectiveRate: number;
   private readonly cosines: Float64Array;
@@ -150,6 +150,7 @@ export class FormantSpacing {
     }
     const hzPerPoint = this.effectiveRate / 2 / points;
     let found = 0;
+    this.formants.fill(0);
     for (let j = 1; j < points && found < 3; j++) {
       const here = envelope[j] as number;
       const left = envelope[j - 1] as number;
