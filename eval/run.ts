@@ -270,6 +270,17 @@ async function main(): Promise<void> {
         .join(', ')}`,
       '',
     );
+  for (const result of orig) {
+    if (!result.estimatedGammaPerVoice) continue;
+    out.push(
+      `${result.system}: γ estimated per voice (median over its items of the γ in use at the end of each): ${Object.entries(
+        result.estimatedGammaPerVoice,
+      )
+        .map(([v, g]) => `${v} ${g.toFixed(2)}`)
+        .join(', ')}`,
+      '',
+    );
+  }
   out.push('### By language and sex (open_r / closure / rest)', '', groupTable(orig, groups), '');
   if (byVariant.size > 1) out.push('### Variants (pooled)', '', variantTable(byVariant), '');
   out.push(

@@ -1,6 +1,6 @@
 import { PRESETS, PRESET_NAMES, type LipSyncOptions } from '../../src/core/index.js';
 import type { CorpusItem } from './corpus.js';
-import { engineTrack, volumeBaselineTrack } from './systems.js';
+import { engineRun, engineTrack, volumeBaselineTrack } from './systems.js';
 import {
   poolScores,
   scoreItem,
@@ -84,6 +84,8 @@ export interface SystemResult {
   readonly items: ItemScore[];
   /** The chosen γ per voice, for the best-γ system. */
   readonly gammaPerVoice?: Record<string, number>;
+  /** For a preset that estimates γ: per voice, the median over its items of the γ in use at each item's end. */
+  readonly estimatedGammaPerVoice?: Record<string, number>;
   /** The track of every item, for plots (not written to JSON). */
   readonly tracks: Track[];
 }
@@ -127,21 +129,37 @@ export function runNodeSystems(
 ): SystemResult[] {
   const results: SystemResult[] = [];
   for (const name of PRESET_NAMES) {
-    const tracks = items.map((item) => engineTrack(item, { preset: name }));
-    results.push(scoreSystem(name, `preset "${name}" (${describeOptions({ preset: name })})`, items, tracks, targets));
-    if (PRESETS[name].vocalTract === 'auto') {
-      const fixedTracks = items.map((item) => engineTrack(item, { preset: name, vocalTract: 1 }));
-      const options = { preset: name, vocalTract: 1 };
-      results.push(
-        scoreSystem(
-          `${name} γ1`,
-          `preset "${name}" with γ fixed at 1 instead of estimated (${describeOptions(options)})`,
-          items,
-          fixedTracks,
-          targets,
-        ),
-      );
+    const runs = items.map((item) => engineRun(item, { preset: name }));
+    const tracks = runs.map((run) => run.track);
+    const result = scoreSystem(name, `preset "${name}" (${describeOptions({ preset: name })})`, items, tracks, targets);
+    if (PRESETS[name].vocalTract !== 'auto') {
+      results.push(result);
+      continue;
     }
+    const estimatedGammaPerVoice: Record<string, number> = {};
+    for (const voice of [...new Set(items.map((item) => item.voice))]) {
+      const gammas = runs
+        .filter((_, index) => (items[index] as CorpusItem).voice === voice)
+        .map((run) => run.finalGamma);
+      gammas.sort((a, b) => a - b);
+      const middle = gammas.length >> 1;
+      estimatedGammaPerVoice[voice] =
+        gammas.length % 2
+          ? (gammas[middle] as number)
+          : ((gammas[middle - 1] as number) + (gammas[middle] as number)) / 2;
+    }
+    results.push({ ...result, estimatedGammaPerVoice });
+    const fixedTracks = items.map((item) => engineTrack(item, { preset: name, vocalTract: 1 }));
+    const options = { preset: name, vocalTract: 1 };
+    results.push(
+      scoreSystem(
+        `${name} γ1`,
+        `preset "${name}" with γ fixed at 1 instead of estimated (${describeOptions(options)})`,
+        items,
+        fixedTracks,
+        targets,
+      ),
+    );
   }
   const paper = PRESETS.paper;
   const sameAsPaperAt = (gamma: number) =>

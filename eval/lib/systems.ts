@@ -11,12 +11,25 @@ export interface Audio {
 
 /** Runs the project's engine offline ({@link analyzeBuffer}) and returns its frames as a track. */
 export function engineTrack(audio: Audio, options: LipSyncOptions): Track {
-  const frames = analyzeBuffer(audio.samples, audio.sampleRate, options);
+  return engineRun(audio, options).track;
+}
+
+/**
+ * {@link engineTrack}, plus the vocal-tract factor γ in use at the last frame (the default model's estimate
+ * when γ is automatic; NaN for the paper model, which reports no γ).
+ */
+export function engineRun(audio: Audio, options: LipSyncOptions): { track: Track; finalGamma: number } {
+  const frames = analyzeBuffer(audio.samples, audio.sampleRate, { ...options, includeEnergies: true });
+  const last = frames[frames.length - 1];
+  const finalGamma = last?.energies && last.energies.length === 6 ? (last.energies[5] as number) : Number.NaN;
   return {
-    times: Float64Array.from(frames, (f) => f.time),
-    kiss: Float64Array.from(frames, (f) => f.kiss),
-    lipsClosed: Float64Array.from(frames, (f) => f.lipsClosed),
-    mouthOpen: Float64Array.from(frames, (f) => f.mouthOpen),
+    track: {
+      times: Float64Array.from(frames, (f) => f.time),
+      kiss: Float64Array.from(frames, (f) => f.kiss),
+      lipsClosed: Float64Array.from(frames, (f) => f.lipsClosed),
+      mouthOpen: Float64Array.from(frames, (f) => f.mouthOpen),
+    },
+    finalGamma,
   };
 }
 
