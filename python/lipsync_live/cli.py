@@ -134,7 +134,8 @@ Analysis (both commands; defaults come from the preset)
       --preset NAME       {' | '.join(PRESET_NAMES)} (default {DEFAULT_PRESET})
       --sensitivity D     sensitivity delta, dimensionless, -10 ... 10 ({DEFAULT_PRESET} {PRESETS[DEFAULT_PRESET]["sensitivity"]})
       --smoothness T      smoothing tau per analysis frame, 0 ... 0.999 ({DEFAULT_PRESET} {PRESETS[DEFAULT_PRESET]["smoothing"]})
-      --vocal-tract G     vocal-tract factor gamma, 0.5 ... 2 ({DEFAULT_PRESET} {PRESETS[DEFAULT_PRESET]["vocalTract"]}; about 0.8 for male voices)
+      --vocal-tract G     vocal-tract factor gamma, 0.5 ... 2, or auto (estimated from the voice; default preset only)
+                          ({DEFAULT_PRESET} {PRESETS[DEFAULT_PRESET]["vocalTract"]}; paper presets 1, or 0.8 for male voices)
 
   -h, --help              this text
   -v, --version           the version
@@ -151,7 +152,8 @@ def engine_options(args) -> dict:
         raise UsageError(f'--preset must be one of {", ".join(PRESET_NAMES)} (got "{preset}")')
     options = {"preset": preset}
     for flag, key in (("sensitivity", "sensitivity"), ("smoothness", "smoothing"), ("vocal-tract", "vocal_tract")):
-        value = js_number_argument(flag, getattr(args, flag.replace("-", "_")))
+        text = getattr(args, flag.replace("-", "_"))
+        value = "auto" if flag == "vocal-tract" and text == "auto" else js_number_argument(flag, text)
         if value is not None:
             options[key] = value
     try:

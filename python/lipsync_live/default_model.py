@@ -4,11 +4,14 @@ A noise-floor-tracked, self-normalising version of the paper's band-energy idea.
 16 ms Hann window: band powers in dB (jaw / F1 region, a low and a high band for rounding, a
 fricative band, two F1 bands, a voicing band); a noise floor per band that falls at once and rises
 slowly and a running speech peak that rises at once and decays slowly; a soft speech gate; the
-three weights from level and balances; attack/release smoothing in audio time.
+three weights from level and balances; attack/release smoothing in audio time. With gamma ``'auto'``
+(the default preset's) the vowel frames feed :class:`~lipsync_live.vocal_tract.VocalTractEstimator` and
+the band edges follow its estimate; a number for gamma fixes them.
 
 The spectra of all frames of a block are computed at once with numpy; the floors, peaks and
 smoothing, which carry from frame to frame, run frame by frame in plain floats in the TypeScript
-order of operations.
+order of operations. The band powers are computed for a chunk of frames at a time and again from the
+frame after the estimated gamma moved the band edges.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import numpy as np
 
 from .jsmath import js_round
 from .options import ResolvedOptions
+from .vocal_tract import FormantSpacing, VocalTractEstimator
 
 #: The constants of the model, in physical units (the values of ``DEFAULT_MODEL_TUNING`` in TypeScript).
 DEFAULT_MODEL_TUNING = MappingProxyType(
@@ -52,10 +56,15 @@ DEFAULT_MODEL_TUNING = MappingProxyType(
         "fricativeSpanDb": 15,
         "kissLevelGain": 2,
         "attackRatio": 0.5,
+        "vowelGate": 0.99,
+        "vowelLevel": 0.5,
+        "gammaStep": 0.01,
     }
 )
 
 POWER_EPSILON = 1e-14
+#: Frames whose band powers are computed at once (again from the next frame when gamma moves the bands).
+BAND_CHUNK_FRAMES = 64
 
 
 def _clamp01(value: float) -> float:
@@ -98,6 +107,12 @@ class DefaultModel:
         n = np.arange(self.history_length, dtype=np.float64)
         self.window = 0.5 - 0.5 * np.cos((2 * np.pi * (n + 0.5)) / self.history_length)
         self.bands = [0] * 14
+        self.gamma = 1.0
+        self.auto_gamma = False
+        #: Reads the formant spacing of a frame from its power spectrum (used with gamma ``'auto'``).
+        self.formant_spacing = FormantSpacing(sample_rate / self.fft_size, self.fft_size >> 1)
+        #: The running estimate of gamma (used with gamma ``'auto'``).
+        self.vocal_tract = VocalTractEstimator(hop_seconds)
         self.speech_floor = 0.0
         self.fricative_floor = 0.0
         self.peak = 0.0
@@ -112,7 +127,9 @@ class DefaultModel:
         self.update(options, sample_rate, hop_seconds)
 
     def update(self, options: ResolvedOptions, sample_rate: float, hop_seconds: float) -> None:
-        """Applies delta (a level trim: 0.5 neutral, 0.1 = 3 dB), tau (release time, as the paper's tau at 60 frames/s) and gamma."""
+        """Applies delta (a level trim: 0.5 neutral, 0.1 = 3 dB), tau (release time, as the paper's tau at 60 frames/s)
+        and gamma (the band scale, or ``'auto'`` to follow the voice's estimated vocal-tract factor; switching to
+        ``'auto'`` keeps what has been heard)."""
         tuning = DEFAULT_MODEL_TUNING
         self.hop_seconds = hop_seconds
         self.trim_db = (options.sensitivity - 0.5) * 30
@@ -121,8 +138,14 @@ class DefaultModel:
         attack_s = release_s * tuning["attackRatio"]
         self.release_rate = 1 - math.exp(-hop_seconds / release_s) if release_s > 0 else 1
         self.attack_rate = 1 - math.exp(-hop_seconds / attack_s) if attack_s > 0 else 1
-        self.gamma = options.vocal_tract
-        bin_hz = sample_rate / self.fft_size
+        self.vocal_tract.retime(hop_seconds)
+        self.auto_gamma = options.vocal_tract == "auto"
+        self._set_gamma(self.vocal_tract.gamma if self.auto_gamma else options.vocal_tract)
+
+    def _set_gamma(self, gamma: float) -> None:
+        tuning = DEFAULT_MODEL_TUNING
+        self.gamma = gamma
+        bin_hz = self.sample_rate / self.fft_size
         last = self.fft_size >> 1
 
         def to_bin(hz):
@@ -137,23 +160,27 @@ class DefaultModel:
         self.bands[13] = to_bin(tuning["speechBand"][1])
 
     def reset(self) -> None:
-        """Forgets floors, peaks, means and smoothing."""
+        """Forgets floors, peaks, smoothing and the voice's estimated gamma."""
+        self.vocal_tract.reset()
+        if self.auto_gamma:
+            self._set_gamma(self.vocal_tract.gamma)
         self.primed = False
         self.frames_seen = 0
         self.saw_digital_silence = False
         self.smooth_open = self.smooth_kiss = self.smooth_closed = 0.0
 
-    def _magnitudes(self, blocks: np.ndarray) -> np.ndarray:
+    def power_spectra(self, blocks: np.ndarray) -> np.ndarray:
+        """(frames, fft_size / 2) power spectra |2X[k]/L|^2 of (frames, history_length) blocks, the spectrum
+        every band and the formant spacing are read from (L = window length)."""
         blocks = np.asarray(blocks, dtype=np.float64)
         blocks = np.where(np.isfinite(blocks), blocks, 0.0) * self.window
         spectrum = np.fft.rfft(blocks, n=self.fft_size, axis=-1)[..., : self.fft_size >> 1]
         re = spectrum.real
         im = spectrum.imag
-        return np.sqrt(re * re + im * im) * (2 / self.history_length)
+        return (re * re + im * im) * (4 / (self.history_length * self.history_length))
 
-    def _band_powers(self, magnitudes: np.ndarray) -> np.ndarray:
+    def _band_powers(self, power: np.ndarray) -> np.ndarray:
         """(frames, 7) band powers in dB with the trim: open, low, high, fricative, f1 low, f1 high, speech."""
-        power = magnitudes * magnitudes
         bins = power.shape[-1]
         b = self.bands
         pairs = [(b[0], b[1]), (b[2], b[3]), (b[4], b[5]), (b[6], b[7]), (b[8], b[9]), (b[10], b[11]), (b[12], b[13])]
@@ -175,13 +202,18 @@ class DefaultModel:
         (frames, 6: speech SNR dB, jaw level dB below peak, rounding dB, fricative balance dB, gate, gamma)
         and ``processed`` (frames, fft_size / 2 power spectrum in dB, without the trim)."""
         t = DEFAULT_MODEL_TUNING
-        magnitudes = self._magnitudes(blocks)
-        powers = self._band_powers(magnitudes).tolist()
-        count = len(powers)
+        power = self.power_spectra(blocks)
+        count = power.shape[0]
         weights = np.empty((count, 3))
         energies = np.empty((count, 6))
         dt = self.hop_seconds
-        for index, (open_db, low_db, high_db, fricative_db, f1_low_db, f1_high_db, speech_db) in enumerate(powers):
+        powers: list = []
+        computed_from = computed_to = 0
+        for index in range(count):
+            if index >= computed_to:
+                computed_from, computed_to = index, min(count, index + BAND_CHUNK_FRAMES)
+                powers = self._band_powers(power[computed_from:computed_to]).tolist()
+            open_db, low_db, high_db, fricative_db, f1_low_db, f1_high_db, speech_db = powers[index - computed_from]
             f1_balance = f1_high_db - f1_low_db
             self.frames_seen += 1
             filled = self.frames_seen * dt * self.sample_rate >= self.history_length
@@ -219,6 +251,14 @@ class DefaultModel:
             rounding = low_db - high_db
             voiced_vowel = _clamp01(open_level * t["kissLevelGain"]) if t["kissLevelGain"] > 0 else 1
             kiss_target = _clamp01((rounding - t["roundStartDb"]) / t["roundSpanDb"]) * gate * voiced_vowel
+
+            if self.auto_gamma and gate >= t["vowelGate"] and open_level >= t["vowelLevel"]:
+                self.vocal_tract.add_spacing(self.formant_spacing.measure(power[index]))
+                estimate = self.vocal_tract.gamma
+                # The new bands apply from the next frame on; small steps are not worth moving the bin edges for.
+                if abs(estimate - self.gamma) >= t["gammaStep"]:
+                    self._set_gamma(estimate)
+                    computed_to = index + 1
             fricative_gate = (
                 _clamp01((fricative_db - self.fricative_floor - t["gateLowDb"]) / (t["gateHighDb"] - t["gateLowDb"]))
                 if has_signal
@@ -243,5 +283,5 @@ class DefaultModel:
             )
         result = {"weights": weights, "energies": energies}
         if self.with_spectrum:
-            result["processed"] = 10 * np.log10(magnitudes * magnitudes + POWER_EPSILON)
+            result["processed"] = 10 * np.log10(power + POWER_EPSILON)
         return result

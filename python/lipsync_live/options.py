@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional, Sequence, Tuple
+from typing import Optional, Sequence, Tuple, Union
 
 from .errors import LipSyncError
 from .jsformat import js_number
@@ -43,7 +43,7 @@ class ResolvedOptions:
         model: The analysis model of the preset.
         sensitivity: Sensitivity delta of eq. (3), dimensionless.
         smoothing: Smoothing tau per analysis frame, in [0, 0.999].
-        vocal_tract: Vocal-tract factor gamma in [0.5, 2].
+        vocal_tract: Vocal-tract factor gamma in [0.5, 2], or ``'auto'`` (default model only: estimated from the voice).
         fft_size: Window length in samples.
         frame_rate: Analysis frames per second of audio time (Hz), or None when ``hop_size`` is set.
         hop_size: Hop in samples, or None when frames follow ``frame_rate``.
@@ -56,7 +56,7 @@ class ResolvedOptions:
     model: str
     sensitivity: float
     smoothing: float
-    vocal_tract: float
+    vocal_tract: Union[float, str]
     fft_size: int
     frame_rate: Optional[float]
     hop_size: Optional[int]
@@ -86,6 +86,14 @@ def _finite_in_range(name: str, value, low: float, high: float, unit: str = ""):
     return value
 
 
+def _resolve_vocal_tract(value, model: str, preset: str):
+    if value != "auto":
+        return _finite_in_range("vocal_tract", value, 0.5, 2)
+    if model != "default":
+        raise LipSyncError(f"vocal_tract 'auto' needs the default model (preset \"{preset}\" takes a number in [0.5, 2])")
+    return value
+
+
 def assert_fft_size(fft_size) -> None:
     """Raises :class:`LipSyncError` unless ``fft_size`` is a power of two in [32, 32768] samples."""
     is_power_of_two = (
@@ -106,7 +114,7 @@ def resolve_options(
     preset: Optional[str] = None,
     sensitivity: Optional[float] = None,
     smoothing: Optional[float] = None,
-    vocal_tract: Optional[float] = None,
+    vocal_tract: Optional[Union[float, str]] = None,
     fft_size: Optional[int] = None,
     frame_rate: Optional[float] = None,
     hop_size: Optional[int] = None,
@@ -120,7 +128,9 @@ def resolve_options(
         preset: Preset name, one of :data:`~lipsync_live.presets.PRESET_NAMES`; default ``paper``.
         sensitivity: Delta (dimensionless) in [-10, 10]; default: the preset's (paper 0.5).
         smoothing: Tau in [0, 0.999], once per analysis frame; default: the preset's (paper 0.6).
-        vocal_tract: Gamma in [0.5, 2], scales the band edges; default: the preset's (paper 1).
+        vocal_tract: Gamma in [0.5, 2], scales the band edges, or ``'auto'`` (default model only) to estimate it
+            from the voice's formant spacing as it speaks; default: the preset's (default ``'auto'``, paper 1).
+            A number overrides the estimate.
         fft_size: Window in samples, a power of two in 32 ... 32768; default: the preset's (paper 1024).
         frame_rate: Analysis frames per second of audio time (Hz, > 0); default: the preset's (paper 60).
         hop_size: Hop between frames in samples (integer >= 1); default None (use ``frame_rate``).
@@ -166,8 +176,8 @@ def resolve_options(
             "sensitivity", values["sensitivity"] if sensitivity is None else sensitivity, -10, 10
         ),
         smoothing=_finite_in_range("smoothing", values["smoothing"] if smoothing is None else smoothing, 0, 0.999),
-        vocal_tract=_finite_in_range(
-            "vocal_tract", values["vocalTract"] if vocal_tract is None else vocal_tract, 0.5, 2
+        vocal_tract=_resolve_vocal_tract(
+            values["vocalTract"] if vocal_tract is None else vocal_tract, values["model"], preset_name
         ),
         fft_size=int(size),
         frame_rate=resolved_rate,

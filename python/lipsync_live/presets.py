@@ -20,7 +20,8 @@ def _preset(**values):
 
 
 #: Every preset by name. Fields: ``model``; ``sensitivity`` (delta, dimensionless); ``smoothing``
-#: (tau in [0, 1), once per analysis frame); ``vocalTract`` (gamma, scales the band edges);
+#: (tau in [0, 1), once per analysis frame); ``vocalTract`` (gamma, scales the band edges: a number, or
+#: ``"auto"``, estimated from the voice, default model only);
 #: ``fftSize`` (samples); ``frameRate`` (analysis frames per second of audio, Hz); ``bandEdges`` (Hz).
 PRESETS = MappingProxyType(
     {
@@ -28,7 +29,7 @@ PRESETS = MappingProxyType(
             model="default",
             sensitivity=0.5,
             smoothing=0.4,
-            vocalTract=1,
+            vocalTract="auto",
             fftSize=1024,
             frameRate=100,
             bandEdges=PAPER_BAND_EDGES_HZ,

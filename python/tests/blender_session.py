@@ -82,7 +82,7 @@ settings.target = arkit
 settings.mapping = "arkit"
 settings.preset = "paper-male"
 settings.smoothness = 0.3
-results["preset_applied"] = [settings.sensitivity, settings.vocal_tract]
+results["preset_applied"] = [settings.sensitivity, settings.vocal_tract, settings.vocal_tract_auto]
 run("arkit", bpy.ops.lipsync_live.bake)
 results["arkit_keys"] = keyframes(arkit)
 
@@ -115,7 +115,7 @@ run("rebake", bpy.ops.lipsync_live.bake)
 results["rebake_keys"] = keyframes(paper)
 # 6. The default preset (the project's own model) at 24 fps.
 settings.preset = "default"
-results["default_values"] = [settings.sensitivity, settings.smoothness, settings.vocal_tract]
+results["default_values"] = [settings.sensitivity, settings.smoothness, settings.vocal_tract_auto]
 run("default", bpy.ops.lipsync_live.bake)
 results["default_keys"] = keyframes(paper)
 # 7. A FLAC (written by Blender's own audio library) is decoded by Blender, not by the WAV reader.

@@ -76,7 +76,7 @@ def test_file_source_paper_mapping_at_24_fps(session):
 
 def test_sound_strip_arkit_mapping_at_30_fps(session):
     assert session["arkit_result"] == ["FINISHED"]
-    assert session["preset_applied"] == pytest.approx([0.5, 0.8])
+    assert session["preset_applied"] == [0.5, pytest.approx(0.8), False]
     curves = expected_curves(
         30, {"jawOpen": "arkit:jawOpen", "mouthPucker": "arkit:mouthPucker", "mouthClose": "arkit:mouthClose"},
         preset="paper-male", smoothing=0.3,
@@ -103,7 +103,8 @@ def test_rebaking_replaces_the_keys(session):
 
 def test_default_preset(session):
     assert session["default_result"] == ["FINISHED"]
-    assert session["default_values"] == pytest.approx([0.5, 0.4, 1])
+    # The default preset estimates γ from the voice.
+    assert session["default_values"] == [0.5, pytest.approx(0.4), True]
     curves = expected_curves(24, {"kiss": "paper:kiss", "lipsClosed": "paper:lipsClosed", "mouthOpen": "paper:mouthOpen"}, preset="default")
     assert_keys_match(session["default_keys"], curves, first_frame=1)
 

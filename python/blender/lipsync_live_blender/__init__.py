@@ -57,7 +57,10 @@ def _apply_preset(self, context):
     values = lipsync_presets.PRESETS[self.preset]
     self.sensitivity = values["sensitivity"]
     self.smoothness = values["smoothing"]
-    self.vocal_tract = values["vocalTract"]
+    # "auto" (the default model's estimate from the voice) is a switch; a number goes into the slider.
+    self.vocal_tract_auto = values["vocalTract"] == "auto"
+    if not self.vocal_tract_auto:
+        self.vocal_tract = values["vocalTract"]
 
 
 def _is_mesh_with_shape_keys(self, obj):
@@ -87,7 +90,8 @@ class LIPSYNC_PG_settings(bpy.types.PropertyGroup):
     preset: EnumProperty(name="Preset", items=_preset_items, update=_apply_preset)
     sensitivity: FloatProperty(name="Sensitivity", description="Sensitivity δ (dimensionless, paper 0.5)", default=_DEFAULTS["sensitivity"], min=-10, max=10)
     smoothness: FloatProperty(name="Smoothness", description="Smoothing τ per analysis frame (paper 0.6)", default=_DEFAULTS["smoothing"], min=0, max=0.999)
-    vocal_tract: FloatProperty(name="Vocal tract", description="Vocal-tract factor γ (paper 1; about 0.8 for male voices)", default=_DEFAULTS["vocalTract"], min=0.5, max=2)
+    vocal_tract_auto: BoolProperty(name="Estimate vocal tract", description="Estimate the vocal-tract factor γ from the voice (default model only; default on)", default=_DEFAULTS["vocalTract"] == "auto")
+    vocal_tract: FloatProperty(name="Vocal tract", description="Vocal-tract factor γ when not estimated (paper 1; about 0.8 for male voices)", default=1, min=0.5, max=2)
     replace: BoolProperty(name="Replace existing keys", description="Remove the shape keys' previous animation first", default=True)
     progress: FloatProperty(name="Progress", description="Share of the last bake done, in percent", subtype="PERCENTAGE", min=0, max=100, default=0)
 
@@ -232,7 +236,7 @@ class LIPSYNC_OT_bake(bpy.types.Operator):
             preset=settings.preset,
             sensitivity=settings.sensitivity,
             smoothing=settings.smoothness,
-            vocal_tract=settings.vocal_tract,
+            vocal_tract="auto" if settings.vocal_tract_auto else settings.vocal_tract,
         )
         curves = lipsync_bake.shape_key_curves(track, assignments)
         for done, (name, values) in enumerate(curves.items()):
@@ -291,7 +295,11 @@ class LIPSYNC_PT_panel(bpy.types.Panel):
         column.prop(settings, "preset")
         column.prop(settings, "sensitivity")
         column.prop(settings, "smoothness")
-        column.prop(settings, "vocal_tract")
+        if lipsync_presets.PRESETS[settings.preset]["model"] == "default":
+            column.prop(settings, "vocal_tract_auto")
+        row = column.row()
+        row.active = not settings.vocal_tract_auto
+        row.prop(settings, "vocal_tract")
         layout.prop(settings, "replace")
         layout.operator(LIPSYNC_OT_bake.bl_idname, icon="SPEAKER")
         if settings.progress >= 100:

@@ -1,0 +1,229 @@
+"""Automatic vocal-tract factor gamma, mirroring ``src/core/vocal-tract.ts``.
+
+A uniform tube of length L closed at the glottis resonates at Fn = (2n - 1) c / 4L, so its formants are
+spaced dF = c / 2L apart; a shorter vocal tract (a child, most women) spaces them further apart. Per frame
+the first three formants come from a linear-prediction (LPC) envelope of the 0-5 kHz power spectrum, dF is
+their least-squares spacing under Fn = (n - 1/2) dF, and gamma = dF / dF_ref. One frame's dF moves with the
+vowel (F1 and F2 are articulation); its median over many vowels is the speaker's (F3 carries most weight).
+
+The sums run in the TypeScript order (``np.cumsum`` adds strictly left to right, as the TypeScript loops
+do), and the discrete steps (peak picking, histogram bins) are the same comparisons, so both engines pick
+the same formants and bins.
+"""
+
+from __future__ import annotations
+
+import math
+from types import MappingProxyType
+
+import numpy as np
+
+#: The constants of the estimator (the values of ``VOCAL_TRACT_ESTIMATION`` in TypeScript):
+#: ``analysisBandHz`` (Hz, top of the spectrum the formants are read from), ``lpcOrder``, ``preEmphasis``
+#: (first-order coefficient), ``envelopePoints`` (the envelope is evaluated at this many + 1 points from 0 Hz
+#: to the band's top), ``minFormantHz`` (Hz, lower peaks are the voice source), ``speedOfSoundCmPerS`` (cm/s),
+#: ``referenceLengthCm`` (cm, the vocal tract at gamma = 1), ``gammaRange`` (lowest and highest estimate),
+#: ``histogramBins`` (bins over ln gamma), ``memorySeconds`` (s of accepted vowel frames), ``priorSeconds``
+#: (s of accepted vowel frames the prior at gamma = 1 weighs at the start), ``priorSpread`` (its standard
+#: deviation in ln gamma).
+VOCAL_TRACT_ESTIMATION = MappingProxyType(
+    {
+        "analysisBandHz": 5000,
+        "lpcOrder": 12,
+        "preEmphasis": 0.97,
+        "envelopePoints": 128,
+        "minFormantHz": 150,
+        "speedOfSoundCmPerS": 35000,
+        "referenceLengthCm": 17,
+        "gammaRange": (0.625, 1.6),
+        "histogramBins": 96,
+        "memorySeconds": 20,
+        "priorSeconds": 0.2,
+        "priorSpread": 0.1,
+    }
+)
+
+#: Formant spacing of the reference vocal tract, in Hz (c / 2L).
+REFERENCE_FORMANT_SPACING_HZ = VOCAL_TRACT_ESTIMATION["speedOfSoundCmPerS"] / (
+    2 * VOCAL_TRACT_ESTIMATION["referenceLengthCm"]
+)
+
+
+def _minus_log(value: float) -> float:
+    # -Math.log(value): +inf at 0 and NaN below, where math.log raises.
+    if value > 0:
+        return -math.log(value)
+    return math.inf if value == 0 else math.nan
+
+
+class FormantSpacing:
+    """Reads the first three formants of one frame from its power spectrum and returns their spacing.
+
+    One instance per sample rate and transform length.
+
+    Args:
+        bin_hz: Spacing of the spectrum's bins in Hz (sample rate / transform length).
+        bins: Number of bins the spectrum has (transform length / 2).
+    """
+
+    def __init__(self, bin_hz: float, bins: int) -> None:
+        e = VOCAL_TRACT_ESTIMATION
+        order = e["lpcOrder"]
+        #: Highest spectrum bin read (the analysis band's top); the caller's spectrum must reach it.
+        self.top_bin = max(order + 1, min(bins - 1, math.floor(e["analysisBandHz"] / bin_hz)))
+        top = self.top_bin
+        #: The first three formants of the last frame that had three, in Hz.
+        self.formants = [0.0, 0.0, 0.0]
+        # Bins 0 ... top of a power spectrum are, by Wiener-Khinchin, the autocorrelation of the signal
+        # low-passed at top * bin_hz and sampled at twice that rate: LPC on them models only the formant region.
+        self._effective_rate = 2 * top * bin_hz
+        pre = e["preEmphasis"]
+        cosines = np.empty((order + 1, top + 1))
+        emphasis = np.empty(top + 1)
+        for k in range(top + 1):
+            omega = (math.pi * k) / top
+            endpoint = 0.5 if k in (0, top) else 1
+            emphasis[k] = endpoint * (1 + pre * pre - 2 * pre * math.cos(omega))
+            for m in range(order + 1):
+                cosines[m, k] = math.cos(omega * m)
+        self._cosines = cosines
+        self._emphasis = emphasis
+        points = e["envelopePoints"]
+        envelope_cos = np.empty((points + 1, order + 1))
+        envelope_sin = np.empty((points + 1, order + 1))
+        for j in range(points + 1):
+            for m in range(order + 1):
+                envelope_cos[j, m] = math.cos((math.pi * j * m) / points)
+                envelope_sin[j, m] = math.sin((math.pi * j * m) / points)
+        self._envelope_cos = envelope_cos
+        self._envelope_sin = envelope_sin
+
+    def measure(self, power) -> float:
+        """The least-squares formant spacing of one frame, dF = sum (n - 1/2) Fn / sum (n - 1/2)^2 over
+        F1-F3, in Hz, or NaN when the envelope has fewer than three peaks above the voice source.
+
+        Args:
+            power: Power spectrum of the frame (any scale), bins 0 ... :attr:`top_bin` at least.
+        """
+        e = VOCAL_TRACT_ESTIMATION
+        order = e["lpcOrder"]
+        top = self.top_bin
+        weighted = np.asarray(power[: top + 1], dtype=np.float64) * self._emphasis
+        r = np.cumsum(weighted * self._cosines, axis=1)[:, -1].tolist()
+        r0 = r[0]
+        if not (r0 > 0) or not math.isfinite(r0):
+            return math.nan
+        # Levinson-Durbin; a white-noise floor of 1e-9 of the power keeps the recursion stable.
+        a = [0.0] * (order + 1)
+        a[0] = 1.0
+        error = r0 * (1 + 1e-9)
+        for i in range(1, order + 1):
+            acc = r[i]
+            for j in range(1, i):
+                acc += a[j] * r[i - j]
+            reflection = -acc / error
+            before = a[:]
+            for j in range(1, i):
+                a[j] = before[j] + reflection * before[i - j]
+            a[i] = reflection
+            error *= 1 - reflection * reflection
+            if not (error > 0):
+                return math.nan
+        coefficients = np.array(a)
+        re = np.cumsum(coefficients * self._envelope_cos, axis=1)[:, -1]
+        # im -= a[m] sin(...) from 0: the running sum of the negated products is the same arithmetic.
+        im = np.cumsum(-(coefficients * self._envelope_sin), axis=1)[:, -1]
+        envelope = [_minus_log(value) for value in (re * re + im * im).tolist()]
+        points = e["envelopePoints"]
+        hz_per_point = self._effective_rate / 2 / points
+        found = 0
+        formants = self.formants
+        j = 1
+        while j < points and found < 3:
+            here = envelope[j]
+            left = envelope[j - 1]
+            right = envelope[j + 1]
+            if here > left and here >= right:
+                curvature = left - 2 * here + right
+                offset = (0.5 * (left - right)) / curvature if curvature < 0 else 0
+                hz = (j + offset) * hz_per_point
+                if hz >= e["minFormantHz"]:
+                    formants[found] = hz
+                    found += 1
+            j += 1
+        if found < 3:
+            return math.nan
+        return (0.5 * formants[0] + 1.5 * formants[1] + 2.5 * formants[2]) / 8.75
+
+
+class VocalTractEstimator:
+    """A running median of per-frame gamma = dF / dF_ref with exponential forgetting, started from a prior at gamma = 1.
+
+    The median ignores the frames whose formants were misread (one formant missed or split), and the
+    forgetting lets it follow a new speaker within ``VOCAL_TRACT_ESTIMATION["memorySeconds"]``.
+
+    Args:
+        frame_seconds: Audio time between the frames that may be added, in s.
+    """
+
+    def __init__(self, frame_seconds: float) -> None:
+        e = VOCAL_TRACT_ESTIMATION
+        self._weights = np.zeros(e["histogramBins"])
+        self._decay = 1.0
+        self._prior_weight = 1.0
+        self.retime(frame_seconds)
+        self._log_min = math.log(e["gammaRange"][0])
+        self._log_step = (math.log(e["gammaRange"][1]) - self._log_min) / e["histogramBins"]
+        self._total = 0.0
+        self._current = 1.0
+        self.reset()
+
+    def retime(self, frame_seconds: float) -> None:
+        """Sets the audio time between frames in s (the memory and the prior stay the same in seconds)."""
+        e = VOCAL_TRACT_ESTIMATION
+        self._decay = math.exp(-frame_seconds / e["memorySeconds"])
+        self._prior_weight = e["priorSeconds"] / frame_seconds
+
+    def reset(self) -> None:
+        """Forgets every frame and returns to the prior (gamma = 1)."""
+        spread = VOCAL_TRACT_ESTIMATION["priorSpread"]
+        weights = self._weights
+        total = 0.0
+        for i in range(weights.shape[0]):
+            log_gamma = self._log_min + (i + 0.5) * self._log_step
+            weights[i] = math.exp(-0.5 * (log_gamma / spread) ** 2)
+            total += weights[i]
+        for i in range(weights.shape[0]):
+            weights[i] = (weights[i] * self._prior_weight) / total
+        self._total = self._prior_weight
+        self._current = 1.0
+
+    @property
+    def gamma(self) -> float:
+        """The current estimate of gamma."""
+        return self._current
+
+    def add_spacing(self, spacing_hz: float) -> None:
+        """Adds one vowel frame's formant spacing dF in Hz and updates the estimate; a non-finite value is ignored."""
+        if not math.isfinite(spacing_hz) or spacing_hz <= 0:
+            return
+        self._weights *= self._decay
+        self._total *= self._decay
+        self._add(spacing_hz / REFERENCE_FORMANT_SPACING_HZ, 1)
+        self._current = self._median()
+
+    def _add(self, gamma: float, weight: float) -> None:
+        position = (math.log(gamma) - self._log_min) / self._log_step
+        index = min(self._weights.shape[0] - 1, max(0, math.floor(position)))
+        self._weights[index] = self._weights[index] + weight
+        self._total += weight
+
+    def _median(self) -> float:
+        half = self._total / 2
+        below = 0.0
+        for i, weight in enumerate(self._weights.tolist()):
+            if below + weight >= half and weight > 0:
+                within = (half - below) / weight
+                return math.exp(self._log_min + (i + within) * self._log_step)
+            below += weight
+        return 1.0
