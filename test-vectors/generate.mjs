@@ -8,10 +8,15 @@ import {
   bandBins,
   bandEnergies,
   paperRules,
+  clamp01,
   analyzeBuffer,
   resolveOptions,
   PRESETS,
+  RealFft,
+  FormantSpacing,
+  VocalTractEstimator,
 } from '../dist/core/index.js';
+import { DefaultModel, DEFAULT_MODEL_TUNING } from '../dist/core/default-model.js';
 
 const here = new URL('./', import.meta.url);
 for (const dir of ['inputs', 'expected']) rmSync(new URL(dir, here), { recursive: true, force: true });
@@ -43,6 +48,40 @@ function vowel(sr, seconds, f0, formants, amp) {
   }
   return f32(out);
 }
+
+// Vowels of a short (child-like) vocal tract: formant n of each vowel sits at (n − ½)·spacing·factor[n], so the
+// factors are the articulation and `spacing` the speaker. Each vowel glides its f0 linearly from f0 to f1 and
+// fades in and out over 10 ms; digital silence comes before every vowel, so the default gate opens and closes.
+function voice(sr, spacing, vowels, gapSeconds, amp) {
+  const ramp = Math.round(0.01 * sr);
+  const out = new Array(Math.round(gapSeconds * sr)).fill(0);
+  for (const v of vowels) {
+    const n = Math.round(sr * v.seconds);
+    const formants = v.factors.map((factor, i) => [(i + 0.5) * spacing * factor, v.bandwidths[i]]);
+    const glide = (v.f1 - v.f0) / v.seconds;
+    const part = new Float64Array(n);
+    for (let h = 1; h * Math.max(v.f0, v.f1) < Math.min(5000, sr / 2); h++) {
+      for (let i = 0; i < n; i++) {
+        const t = i / sr;
+        const f = h * (v.f0 + glide * t);
+        const gain = formants.reduce((g, [centre, bw]) => g + 1 / (1 + ((f - centre) / bw) ** 2), 0) / h;
+        part[i] += amp * gain * Math.sin(2 * Math.PI * h * (v.f0 * t + 0.5 * glide * t * t));
+      }
+    }
+    for (let i = 0; i < n; i++) out.push(part[i] * Math.min(1, i / ramp, (n - 1 - i) / ramp));
+    for (let i = 0; i < Math.round(gapSeconds * sr); i++) out.push(0);
+  }
+  return f32(out);
+}
+
+const CHILD_VOWELS = [
+  ['a', [1.45, 0.8, 1.0], 250, 280],
+  ['i', [0.55, 1.45, 1.1], 290, 270],
+  ['o', [1.05, 0.6, 0.97], 260, 285],
+  ['e', [0.85, 1.25, 1.05], 280, 250],
+  ['a', [1.45, 0.8, 1.0], 240, 265],
+  ['u', [0.6, 0.55, 0.95], 270, 255],
+].map(([name, factors, f0, f1]) => ({ name, factors, f0, f1, seconds: 0.17, bandwidths: [110, 140, 200] }));
 
 function noise(sr, seconds, seed, amp) {
   const next = lcg(seed);
@@ -133,9 +172,16 @@ const inputs = [
     sampleRate: 22050,
     samples: speechClip(),
   },
+  {
+    name: 'child-vowels',
+    description:
+      'child-like voice: vowels /a i o e a u/ of 0.17 s, formants (n − ½)·1300 Hz·articulation, f0 glides within 240–290 Hz, 50 ms silences, 1.37 s at 44100 Hz',
+    sampleRate: 44100,
+    samples: voice(44100, 1300, CHILD_VOWELS, 0.05, 0.06),
+  },
 ];
 
-const manifest = { formatVersion: FORMAT_VERSION, windows: [], inputs: [], expected: [] };
+const manifest = { formatVersion: FORMAT_VERSION, windows: [], inputs: [], expected: [], vocalTract: [] };
 mkdirSync(new URL('inputs/', here), { recursive: true });
 mkdirSync(new URL('expected/', here), { recursive: true });
 for (const input of inputs) {
@@ -240,7 +286,76 @@ for (const preset of ['paper', 'paper-male', 'default']) {
   }
 }
 
+// The estimator's stages on the default model's frames: the power spectrum the model reads (rebuilt here and
+// checked bit for bit against the frames' own spectrum), the formants and spacing FormantSpacing.measure finds
+// in it, which frames are vowel nuclei, and the running estimate of γ they give.
+for (const input of inputs) {
+  const { sampleRate, samples } = input;
+  const options = resolveOptions({ preset: 'default', includeSpectrum: true });
+  const frames = analyzeBuffer(Float32Array.from(samples), sampleRate, {
+    preset: 'default',
+    includeEnergies: true,
+    includeSpectrum: true,
+  });
+  const hop = 1 / options.frameRate;
+  const model = new DefaultModel(options, sampleRate, hop);
+  const length = model.historyLength;
+  const size = model.fftSize;
+  const fft = new RealFft(size);
+  const input64 = new Float64Array(size);
+  const power = new Float64Array(size >> 1);
+  const spacing = new FormantSpacing(sampleRate / size, size >> 1);
+  const estimator = new VocalTractEstimator(hop);
+  const t = DEFAULT_MODEL_TUNING;
+  const stage = { end: [], formantSpacing: [], formants: [], vowel: [], gamma: [] };
+  let bandsGamma = 1;
+  frames.forEach((frame) => {
+    const end = Math.round(frame.time * sampleRate);
+    input64.fill(0);
+    for (let n = 0; n < length; n++) {
+      const at = end - length + n;
+      const w = 0.5 - 0.5 * Math.cos((2 * Math.PI * (n + 0.5)) / length);
+      input64[n] = at >= 0 ? Math.fround(samples[at]) * w : 0;
+    }
+    fft.power(input64, power);
+    const scale = 4 / (length * length);
+    for (let k = 0; k < power.length; k++) {
+      power[k] *= scale;
+      if (10 * Math.log10(power[k] + 1e-14) !== frame.spectrum[k]) {
+        throw new Error(`${input.name}: the rebuilt power spectrum differs from the model's at ${end}, bin ${k}`);
+      }
+    }
+    const dF = spacing.measure(power);
+    const e = frame.energies;
+    const openLevel = clamp01((e[1] + t.openRangeDb) / t.openRangeDb);
+    const vowel = e[4] >= t.vowelGate && openLevel >= t.vowelLevel;
+    if (vowel) {
+      estimator.addSpacing(dF);
+      if (Math.abs(estimator.gamma - bandsGamma) >= t.gammaStep) bandsGamma = estimator.gamma;
+    }
+    if (bandsGamma !== e[5]) throw new Error(`${input.name}: the model's γ ${e[5]} at ${end} is not ${bandsGamma}`);
+    stage.end.push(end);
+    stage.formantSpacing.push(Number.isFinite(dF) ? dF : null);
+    stage.formants.push(Number.isFinite(dF) ? Array.from(spacing.formants) : null);
+    stage.vowel.push(vowel);
+    stage.gamma.push(estimator.gamma);
+  });
+  const file = `expected/vocal-tract--${input.name}.json`;
+  const vector = {
+    formatVersion: FORMAT_VERSION,
+    input: `inputs/${input.name}.json`,
+    preset: 'default',
+    sampleRate,
+    windowLength: length,
+    fftSize: size,
+    topBin: spacing.topBin,
+    frames: stage,
+  };
+  writeFileSync(new URL(file, here), JSON.stringify(vector) + '\n');
+  manifest.vocalTract.push(file);
+}
+
 writeFileSync(new URL('manifest.json', here), JSON.stringify(manifest, null, 1) + '\n');
 console.error(
-  `test-vectors: wrote ${manifest.inputs.length} inputs, ${manifest.expected.length} expected outputs and ${manifest.windows.length} windows`,
+  `test-vectors: wrote ${manifest.inputs.length} inputs, ${manifest.expected.length} expected outputs, ${manifest.vocalTract.length} vocal-tract stages and ${manifest.windows.length} windows`,
 );

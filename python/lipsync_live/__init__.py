@@ -11,6 +11,7 @@ from .errors import ERROR_PREFIX, LipSyncError
 from .options import MAX_SAMPLE_RATE, MIN_SAMPLE_RATE, ResolvedOptions, resolve_options
 from .presets import DEFAULT_PRESET, PRESET_NAMES, PRESETS
 from .rules import WEIGHT_NAMES, paper_rules
+from .vocal_tract import REFERENCE_FORMANT_SPACING_HZ, VOCAL_TRACT_ESTIMATION, FormantSpacing, VocalTractEstimator
 
 #: Version of this package; kept equal to the npm package's version (a test checks).
 __version__ = "0.1.0"
@@ -18,6 +19,7 @@ __version__ = "0.1.0"
 __all__ = [
     "DEFAULT_PRESET",
     "ERROR_PREFIX",
+    "FormantSpacing",
     "Frame",
     "FrameBlock",
     "LipSyncEngine",
@@ -27,8 +29,11 @@ __all__ = [
     "PRESETS",
     "PRESET_NAMES",
     "PaperModel",
+    "REFERENCE_FORMANT_SPACING_HZ",
     "ResolvedOptions",
     "SpectrumAnalyser",
+    "VOCAL_TRACT_ESTIMATION",
+    "VocalTractEstimator",
     "WEIGHT_NAMES",
     "analyze_buffer",
     "apply_sensitivity",

@@ -209,7 +209,8 @@ class LipSyncEngine:
     def set_options(self, **changes) -> None:
         """Changes options while running, as ``LipSyncEngine.setOptions`` does in TypeScript.
 
-        Delta, tau, gamma and band edges (same count) change without losing state; a new preset,
+        Delta, tau, gamma and band edges (same count) change without losing state (a number for gamma fixes
+        the default model's bands, ``vocal_tract="auto"`` returns them to the estimate heard so far); a new preset,
         fftSize or band count rebuilds the analysis (its smoothing restarts) but keeps the audio
         history and the frame clock. Unnamed options keep their values unless ``preset`` changes,
         in which case they take the new preset's values.

@@ -21,7 +21,8 @@ class TrackMetadata:
         sample_rate: Sample rate of the audio in Hz.
         frame_rate: Output frames per second, in Hz.
         preset: Engine preset name.
-        params: Engine parameters in force (sensitivity, smoothing, vocalTract, fftSize, analysisFrameRate in Hz, bandEdges in Hz).
+        params: Engine parameters in force (sensitivity, smoothing, vocalTract as a number or ``"auto"``, fftSize,
+            analysisFrameRate in Hz, bandEdges in Hz).
         generator: Name and version of the writer, e.g. ``lipsync-live 0.1.0``.
     """
 

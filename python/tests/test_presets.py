@@ -86,3 +86,16 @@ def test_default_model_tuning_matches_typescript():
     typescript = json.loads(output)
     python_values = {key: list(value) if isinstance(value, tuple) else value for key, value in DEFAULT_MODEL_TUNING.items()}
     assert python_values == typescript, "DEFAULT_MODEL_TUNING differs: mirror src/core/default-model.ts in default_model.py"
+
+
+def test_vocal_tract_estimation_matches_typescript():
+    from lipsync_live.vocal_tract import REFERENCE_FORMANT_SPACING_HZ, VOCAL_TRACT_ESTIMATION
+
+    output = run_node(
+        "const m = await import('./dist/core/index.js');"
+        "process.stdout.write(JSON.stringify([m.VOCAL_TRACT_ESTIMATION, m.REFERENCE_FORMANT_SPACING_HZ]));"
+    )
+    constants, reference = json.loads(output)
+    python_values = {key: list(value) if isinstance(value, tuple) else value for key, value in VOCAL_TRACT_ESTIMATION.items()}
+    assert python_values == constants, "VOCAL_TRACT_ESTIMATION differs: mirror src/core/vocal-tract.ts in vocal_tract.py"
+    assert REFERENCE_FORMANT_SPACING_HZ == reference

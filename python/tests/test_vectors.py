@@ -2,7 +2,9 @@
 
 Each expected vector is checked stage by stage in pipeline order (frame clock, band bins,
 magnitudes, smoothed, decibels, processed, energies, weights), and the first stage that drifts
-fails the test with its name, so a porting mistake points at where it happened.
+fails the test with its name, so a porting mistake points at where it happened. The vocal-tract
+vectors check the default model's estimator the same way: formants, formant spacing, which frames
+are vowel nuclei, the running gamma estimate.
 """
 
 from __future__ import annotations
@@ -11,7 +13,9 @@ import numpy as np
 import pytest
 
 from conftest import PARITY_DEVIATIONS, VECTORS_DIR, load_json
-from lipsync_live import PaperModel, analyze_buffer, blackman_window, resolve_options
+from lipsync_live import LipSyncEngine, PaperModel, analyze_buffer, blackman_window, resolve_options
+from lipsync_live.default_model import DEFAULT_MODEL_TUNING, DefaultModel
+from lipsync_live.vocal_tract import FormantSpacing, VocalTractEstimator
 
 MANIFEST = load_json(VECTORS_DIR / "manifest.json")
 STAGES = ("magnitudes", "smoothed", "decibels", "processed", "energies", "weights")
@@ -123,3 +127,78 @@ def verify_vector(name, tolerances):
 
     check_stage("energies", frames.energies, vector["frames"]["energies"], tolerances["energies"], f"{name} (every frame)")
     check_stage("weights", frames.weights, vector["frames"]["weights"], tolerances["weights"], f"{name} (every frame)")
+
+
+@pytest.mark.parametrize("name", MANIFEST["vocalTract"])
+def test_vocal_tract_vector(name, tolerances):
+    verify_vocal_tract(name, tolerances)
+
+
+def test_an_estimator_port_mistake_fails_at_its_stage(monkeypatch, tolerances):
+    import lipsync_live.vocal_tract as vocal_tract_module
+
+    monkeypatch.setattr(__name__ + ".PARITY_DEVIATIONS", {})
+    # No pre-emphasis: the LPC sees a steeper spectrum and reads other formants.
+    changed = dict(vocal_tract_module.VOCAL_TRACT_ESTIMATION, preEmphasis=0.0)
+    with monkeypatch.context() as patch:
+        patch.setattr(vocal_tract_module, "VOCAL_TRACT_ESTIMATION", changed)
+        with pytest.raises(AssertionError, match="stage (formants|formantSpacing) drifts"):
+            verify_vocal_tract("expected/vocal-tract--child-vowels.json", tolerances)
+    # A reference vocal tract of 15 cm instead of 17: the formants agree, the estimate does not.
+    with monkeypatch.context() as patch:
+        patch.setattr(vocal_tract_module, "REFERENCE_FORMANT_SPACING_HZ", 35000 / 30)
+        with pytest.raises(AssertionError, match="stage gammaEstimate drifts"):
+            verify_vocal_tract("expected/vocal-tract--child-vowels.json", tolerances)
+
+
+def verify_vocal_tract(name, tolerances):
+    vector = load_json(VECTORS_DIR / name)
+    source = load_json(VECTORS_DIR / vector["input"])
+    samples = np.array(source["samples"], dtype=np.float64)
+    sample_rate = vector["sampleRate"]
+    stages = vector["frames"]
+    options = resolve_options(preset="default", include_energies=True, include_spectrum=True)
+    hop = 1 / options.frame_rate
+    engine = LipSyncEngine(sample_rate, preset="default", include_energies=True, include_spectrum=True)
+    frames = engine.push(samples)
+    assert frames.end.tolist() == stages["end"], f"{name}: the frame clock (end sample of each frame) differs"
+
+    # The power spectrum of every frame, as the model computes it, then FormantSpacing.measure on each.
+    model = DefaultModel(options, sample_rate, hop)
+    assert (model.history_length, model.fft_size) == (vector["windowLength"], vector["fftSize"])
+    length = model.history_length
+    padded = np.concatenate([np.zeros(length), samples.astype(np.float32).astype(np.float64)])
+    power = model.power_spectra(np.stack([padded[end : end + length] for end in stages["end"]]))
+    assert np.array_equal(10 * np.log10(power + 1e-14), frames.spectrum), f"{name}: the rebuilt spectra are not the engine's"
+    spacing = FormantSpacing(sample_rate / model.fft_size, model.fft_size >> 1)
+    assert spacing.top_bin == vector["topBin"], f"{name}: the analysis band's top bin differs"
+    measured, formants = [], []
+    for index, row in enumerate(power):
+        value = spacing.measure(row)
+        measured.append(value)
+        expected_formants = stages["formants"][index]
+        if expected_formants is not None and np.isfinite(value):
+            formants.append((list(spacing.formants), expected_formants))
+    measured = np.array(measured)
+    expected_spacing = np.array([np.nan if v is None else v for v in stages["formantSpacing"]])
+    missing = np.isnan(measured) != np.isnan(expected_spacing)
+    assert not missing.any(), f"{name}: stage formantSpacing drifts: three formants found or not at frames {np.flatnonzero(missing)[:5]}"
+    if formants:
+        check_stage("formants", [f for f, _ in formants], [f for _, f in formants], tolerances["formants"], name)
+    finite = ~np.isnan(expected_spacing)
+    check_stage("formantSpacing", measured[finite], expected_spacing[finite], tolerances["formantSpacing"], name)
+
+    # The running estimate from the spacing of the vector's vowel frames, then the engine's own vowel frames
+    # (from its gate and jaw-band level), which fed the same estimate to its model.
+    estimator = VocalTractEstimator(hop)
+    estimates = []
+    for index, is_vowel in enumerate(stages["vowel"]):
+        if is_vowel:
+            estimator.add_spacing(measured[index])
+        estimates.append(estimator.gamma)
+    check_stage("gammaEstimate", estimates, stages["gamma"], tolerances["gammaEstimate"], name)
+    t = DEFAULT_MODEL_TUNING
+    open_level = np.clip((frames.energies[:, 1] + t["openRangeDb"]) / t["openRangeDb"], 0, 1)
+    vowel = (frames.energies[:, 4] >= t["vowelGate"]) & (open_level >= t["vowelLevel"])
+    assert vowel.tolist() == stages["vowel"], f"{name}: the vowel frames differ at {np.flatnonzero(vowel != stages['vowel'])[:5]}"
+    assert engine.model.vocal_tract.gamma == estimator.gamma, f"{name}: the engine's estimate differs"

@@ -6,15 +6,25 @@ import {
   bandBins,
   bandEnergies,
   blackmanWindow,
+  clamp01,
+  FormantSpacing,
   paperRules,
+  RealFft,
   resolveOptions,
   SpectrumAnalyser,
+  VocalTractEstimator,
   type PresetName,
 } from '../../src/core/index.js';
+import { DefaultModel, DEFAULT_MODEL_TUNING } from '../../src/core/default-model.js';
 
 const root = new URL('../../test-vectors/', import.meta.url);
 const load = (file: string) => JSON.parse(readFileSync(new URL(file, root), 'utf8'));
-const manifest = load('manifest.json') as { windows: string[]; inputs: string[]; expected: string[] };
+const manifest = load('manifest.json') as {
+  windows: string[];
+  inputs: string[];
+  expected: string[];
+  vocalTract: string[];
+};
 const tolerances = load('tolerances.json') as Record<string, number>;
 
 const dbOf = (value: number | null) => (value === null ? -Infinity : value);
@@ -104,6 +114,69 @@ describe('test vectors', () => {
         tolerances['weights'] as number,
         'weights',
       );
+    });
+  });
+
+  it.each(manifest.vocalTract)('%s: formant spacing and γ estimate', (file) => {
+    const expected = load(file);
+    const input = load(expected.input);
+    const sampleRate = input.sampleRate as number;
+    const samples = Float32Array.from(input.samples as number[]);
+    const options = resolveOptions({ preset: 'default', includeSpectrum: true });
+    const frames = analyzeBuffer(samples, sampleRate, {
+      preset: 'default',
+      includeEnergies: true,
+      includeSpectrum: true,
+    });
+    expect(frames.map((f) => Math.round(f.time * sampleRate))).toEqual(expected.frames.end);
+    const hop = 1 / (options.frameRate as number);
+    const model = new DefaultModel(options, sampleRate, hop);
+    const length = model.historyLength;
+    expect([length, model.fftSize]).toEqual([expected.windowLength, expected.fftSize]);
+    const fft = new RealFft(model.fftSize);
+    const block = new Float64Array(model.fftSize);
+    const power = new Float64Array(model.fftSize >> 1);
+    const spacing = new FormantSpacing(sampleRate / model.fftSize, model.fftSize >> 1);
+    expect(spacing.topBin).toBe(expected.topBin);
+    const estimator = new VocalTractEstimator(hop);
+    const t = DEFAULT_MODEL_TUNING;
+    const stages = expected.frames as {
+      formantSpacing: (number | null)[];
+      formants: (number[] | null)[];
+      vowel: boolean[];
+      gamma: number[];
+    };
+    frames.forEach((frame, i) => {
+      const end = expected.frames.end[i] as number;
+      block.fill(0);
+      for (let n = 0; n < length; n++) {
+        const at = end - length + n;
+        const w = 0.5 - 0.5 * Math.cos((2 * Math.PI * (n + 0.5)) / length);
+        block[n] = at >= 0 ? (samples[at] as number) * w : 0;
+      }
+      fft.power(block, power);
+      const scale = 4 / (length * length);
+      for (let k = 0; k < power.length; k++) power[k] = (power[k] as number) * scale;
+      // The rebuilt spectrum is the model's own, bin for bin.
+      expect(Array.from(power, (p) => 10 * Math.log10(p + 1e-14))).toEqual(Array.from(frame.spectrum as Float64Array));
+      const dF = spacing.measure(power);
+      const want = stages.formantSpacing[i] ?? null;
+      if (want === null) expect(dF, `formantSpacing@${i}`).toBeNaN();
+      else {
+        expectClose([dF], [want], tolerances['formantSpacing'] as number, `formantSpacing@${i}`);
+        expectClose(
+          spacing.formants,
+          stages.formants[i] as number[],
+          tolerances['formants'] as number,
+          `formants@${i}`,
+        );
+      }
+      const energies = frame.energies as Float64Array;
+      const openLevel = clamp01(((energies[1] as number) + t.openRangeDb) / t.openRangeDb);
+      const vowel = (energies[4] as number) >= t.vowelGate && openLevel >= t.vowelLevel;
+      expect(vowel, `vowel@${i}`).toBe(stages.vowel[i]);
+      if (vowel) estimator.addSpacing(dF);
+      expectClose([estimator.gamma], [stages.gamma[i] as number], tolerances['gammaEstimate'] as number, `gamma@${i}`);
     });
   });
 });

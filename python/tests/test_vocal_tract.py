@@ -1,0 +1,113 @@
+"""The default model's automatic vocal-tract factor gamma: option handling, the estimate on a short
+vocal tract, a number overriding it, and what set_options and reset keep."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import VECTORS_DIR, load_json
+from lipsync_live import LipSyncEngine, LipSyncError, analyze_buffer, resolve_options
+from lipsync_live.vocal_tract import REFERENCE_FORMANT_SPACING_HZ, FormantSpacing, VocalTractEstimator
+
+CHILD = load_json(VECTORS_DIR / "inputs" / "child-vowels.json")
+SPEECH = load_json(VECTORS_DIR / "inputs" / "speech.json")
+
+
+def test_the_default_preset_estimates_gamma_and_a_number_overrides_it():
+    assert resolve_options().vocal_tract == "auto"
+    assert resolve_options(vocal_tract=1.1).vocal_tract == 1.1
+    assert resolve_options(preset="paper").vocal_tract == 1
+
+
+def test_auto_needs_the_default_model():
+    with pytest.raises(LipSyncError) as caught:
+        resolve_options(preset="paper-male", vocal_tract="auto")
+    assert str(caught.value) == (
+        "lipsync-live: vocal_tract 'auto' needs the default model (preset \"paper-male\" takes a number in [0.5, 2])"
+    )
+    with pytest.raises(LipSyncError, match=r"vocal_tract must be a number in \[0.5, 2\]"):
+        resolve_options(vocal_tract="Auto")
+
+
+def test_a_short_vocal_tract_raises_the_estimate_in_steps():
+    frames = analyze_buffer(CHILD["samples"], CHILD["sampleRate"], preset="default", include_energies=True)
+    gamma = frames.energies[:, 5]
+    assert gamma[0] == 1 and gamma.max() > 1.15
+    moves = np.flatnonzero(np.diff(gamma))
+    assert len(moves) > 10
+    # The bands only move when the estimate has moved at least 0.01 from them.
+    assert np.abs(np.diff(gamma)[moves]).min() >= 0.01
+
+
+def test_a_number_fixes_the_bands():
+    auto = analyze_buffer(CHILD["samples"], CHILD["sampleRate"], preset="default", include_energies=True)
+    fixed = analyze_buffer(CHILD["samples"], CHILD["sampleRate"], preset="default", vocal_tract=1.1, include_energies=True)
+    assert (fixed.energies[:, 5] == 1.1).all()
+    assert not np.array_equal(auto.weights, fixed.weights)
+
+
+@pytest.mark.parametrize("sizes", [[64], [7, 1000, 3, 389], [441]])
+def test_block_size_does_not_change_the_estimate(sizes):
+    samples = np.array(CHILD["samples"])
+    whole = analyze_buffer(samples, CHILD["sampleRate"], preset="default", include_energies=True)
+    engine = LipSyncEngine(CHILD["sampleRate"], preset="default", include_energies=True)
+    blocks, at, index = [], 0, 0
+    while at < len(samples):
+        size = sizes[index % len(sizes)]
+        blocks.append(engine.push(samples[at : at + size]))
+        at += size
+        index += 1
+    assert np.array_equal(np.concatenate([b.energies for b in blocks]), whole.energies)
+    assert np.array_equal(np.concatenate([b.weights for b in blocks]), whole.weights)
+
+
+def test_set_options_keeps_what_was_heard_and_reset_forgets_it():
+    samples = np.array(CHILD["samples"])
+    engine = LipSyncEngine(CHILD["sampleRate"], preset="default", include_energies=True)
+    engine.push(samples)
+    heard = engine.model.vocal_tract.gamma
+    assert heard > 1.1
+    engine.set_options(vocal_tract=0.9)
+    assert engine.model.gamma == 0.9 and engine.options.vocal_tract == 0.9
+    engine.set_options(vocal_tract="auto")
+    assert engine.model.gamma == heard
+    engine.reset()
+    assert engine.model.gamma == 1 and engine.model.vocal_tract.gamma == 1
+    again = engine.push(samples)
+    fresh = analyze_buffer(samples, CHILD["sampleRate"], preset="default", include_energies=True)
+    assert np.array_equal(again.energies[:, 5], fresh.energies[:, 5]) and np.array_equal(again.weights, fresh.weights)
+
+
+def test_formant_spacing_of_a_uniform_tube():
+    # A spectrum with resonances at (n - 1/2) * 1300 Hz reads back as a spacing near 1300 Hz.
+    sample_rate, size = 44100, 1024
+    bin_hz = sample_rate / size
+    frequencies = np.arange(size // 2) * bin_hz
+    envelope = sum(1 / (1 + ((frequencies - (n - 0.5) * 1300) / 80) ** 2) for n in (1, 2, 3, 4))
+    spacing = FormantSpacing(bin_hz, size // 2)
+    assert spacing.top_bin == math.floor(5000 / bin_hz)
+    assert spacing.measure(envelope + 1e-6) == pytest.approx(1300, rel=0.03)
+    assert math.isnan(spacing.measure(np.zeros(size // 2)))
+
+
+def test_the_estimator_is_a_median_with_a_prior_at_one():
+    estimator = VocalTractEstimator(0.01)
+    assert estimator.gamma == 1
+    estimator.add_spacing(math.nan)
+    assert estimator.gamma == 1
+    # 0.2 s of prior against 2 s of frames at gamma 1.25: the median sits in the bin of 1.25.
+    for _ in range(200):
+        estimator.add_spacing(1.25 * REFERENCE_FORMANT_SPACING_HZ)
+    assert estimator.gamma == pytest.approx(1.25, rel=0.01)
+    estimator.reset()
+    assert estimator.gamma == 1
+
+
+def test_speech_moves_gamma_and_the_paper_presets_do_not():
+    frames = analyze_buffer(SPEECH["samples"], SPEECH["sampleRate"], preset="default", include_energies=True)
+    assert frames.energies[-1, 5] != 1
+    paper = analyze_buffer(SPEECH["samples"], SPEECH["sampleRate"], preset="paper-male")
+    assert len(paper) > 0
