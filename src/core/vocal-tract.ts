@@ -52,6 +52,8 @@ export class FormantSpacing {
   readonly topBin: number;
   /** The first three formants of the last frame that had three, in Hz. */
   readonly formants = new Float64Array(3);
+  // Peaks of the frame being measured: copied to `formants` only when there are three.
+  private readonly peaks = new Float64Array(3);
   private readonly effectiveRate: number;
   private readonly cosines: Float64Array;
   private readonly emphasis: Float64Array;
@@ -157,10 +159,11 @@ export class FormantSpacing {
       const offset = curvature < 0 ? (0.5 * (left - right)) / curvature : 0;
       const hz = (j + offset) * hzPerPoint;
       if (hz < e.minFormantHz) continue;
-      this.formants[found++] = hz;
+      this.peaks[found++] = hz;
     }
     if (found < 3) return Number.NaN;
-    const f = this.formants;
+    const f = this.peaks;
+    this.formants.set(f);
     return (0.5 * (f[0] as number) + 1.5 * (f[1] as number) + 2.5 * (f[2] as number)) / 8.75;
   }
 }
