@@ -137,7 +137,8 @@ class FormantSpacing:
         points = e["envelopePoints"]
         hz_per_point = self._effective_rate / 2 / points
         found = 0
-        formants = self.formants
+        # Peaks of this frame: copied to `formants` only when there are three.
+        peaks = [0.0, 0.0, 0.0]
         j = 1
         while j < points and found < 3:
             here = envelope[j]
@@ -148,12 +149,13 @@ class FormantSpacing:
                 offset = (0.5 * (left - right)) / curvature if curvature < 0 else 0
                 hz = (j + offset) * hz_per_point
                 if hz >= e["minFormantHz"]:
-                    formants[found] = hz
+                    peaks[found] = hz
                     found += 1
             j += 1
         if found < 3:
             return math.nan
-        return (0.5 * formants[0] + 1.5 * formants[1] + 2.5 * formants[2]) / 8.75
+        self.formants = peaks
+        return (0.5 * peaks[0] + 1.5 * peaks[1] + 2.5 * peaks[2]) / 8.75
 
 
 class VocalTractEstimator:

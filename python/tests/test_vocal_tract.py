@@ -93,6 +93,22 @@ def test_formant_spacing_of_a_uniform_tube():
     assert math.isnan(spacing.measure(np.zeros(size // 2)))
 
 
+def test_a_frame_with_fewer_than_three_formants_keeps_the_last_three():
+    sample_rate, size = 44100, 1024
+    bin_hz = sample_rate / size
+    frequencies = np.arange(size // 2) * bin_hz
+    spacing = FormantSpacing(bin_hz, size // 2)
+    spacing.measure(sum(1 / (1 + ((frequencies - (n - 0.5) * 1300) / 80) ** 2) for n in (1, 2, 3, 4)) + 1e-6)
+    three = list(spacing.formants)
+    # A 440 Hz sine through the model's 16 ms Hann window: its envelope has one peak.
+    length = round(0.016 * sample_rate)
+    n = np.arange(length)
+    windowed = 0.5 * np.sin(2 * np.pi * 440 * n / sample_rate) * (0.5 - 0.5 * np.cos(2 * np.pi * (n + 0.5) / length))
+    power = np.abs(np.fft.rfft(windowed, size)[: size // 2]) ** 2
+    assert math.isnan(spacing.measure(power))
+    assert spacing.formants == three
+
+
 def test_the_estimator_is_a_median_with_a_prior_at_one():
     estimator = VocalTractEstimator(0.01)
     assert estimator.gamma == 1
