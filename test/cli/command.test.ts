@@ -78,6 +78,11 @@ describe('lipsync: help, version, usage errors', () => {
       ['analyze', speech44, '--vocal-tract', '3'],
       /--vocal-tract must be a number in \[0.5, 2\]/,
     ],
+    [
+      'an automatic vocal tract with a paper preset',
+      ['analyze', speech44, '--preset', 'paper', '--vocal-tract', 'auto'],
+      /--vocal-tract 'auto' needs the default model \(preset "paper" takes a number in \[0.5, 2\]\)/,
+    ],
     ['jobs 0', ['analyze', speech44, '--jobs', '0'], /--jobs must be a whole number/],
     [
       'bad extended shapes',
@@ -168,6 +173,10 @@ describe('lipsync analyze: one input to stdout', () => {
 
   it('applies the analysis options and records them in the metadata', () => {
     const base = JSON.parse(runCli(['analyze', speech44]).stdout);
+    expect(base.metadata.params.vocalTract).toBe('auto');
+    const fixed = JSON.parse(runCli(['analyze', speech44, '--vocal-tract', '1.1']).stdout);
+    expect(fixed.metadata.params.vocalTract).toBe(1.1);
+    expect(JSON.stringify(fixed.frames)).not.toBe(JSON.stringify(base.frames));
     const tuned = JSON.parse(
       runCli([
         'analyze',

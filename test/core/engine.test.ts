@@ -131,6 +131,10 @@ describe('option errors', () => {
     [{ preset: 'nope' }, 'lipsync-live: unknown preset "nope"'],
     [{ sensitivity: NaN }, 'lipsync-live: sensitivity must be a number'],
     [{ vocalTract: 3 }, 'lipsync-live: vocalTract must be a number in [0.5, 2] (got 3)'],
+    [
+      { preset: 'paper', vocalTract: 'auto' },
+      'lipsync-live: vocalTract \'auto\' needs the default model (preset "paper" takes a number in [0.5, 2])',
+    ],
     [{ hopSize: 0 }, 'lipsync-live: hopSize must be a whole number of samples ≥ 1 (got 0)'],
     [{ hopSize: 128, frameRate: 60 }, 'lipsync-live: set either hopSize'],
     [{ bandEdges: [0, 700, 500] }, 'lipsync-live: bandEdges must be increasing'],
