@@ -3,6 +3,7 @@ vocal tract, a number overriding it, and what set_options and reset keep."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -127,3 +128,40 @@ def test_speech_moves_gamma_and_the_paper_presets_do_not():
     assert frames.energies[-1, 5] != 1
     paper = analyze_buffer(SPEECH["samples"], SPEECH["sampleRate"], preset="paper-male")
     assert len(paper) > 0
+
+
+def test_the_estimate_agrees_with_typescript_on_the_eval_corpus(tmp_path):
+    # Real voices (one female, two male, 16 and 32 kHz): the same vowel frames, the same band moves, the same γ.
+    from test_presets import run_node
+
+    from conftest import REPO_ROOT
+    from lipsync_live.wav import WavReader
+
+    items = []
+    for index, path in enumerate(sorted((REPO_ROOT / "eval" / "corpus").glob("*.wav"))):
+        with open(path, "rb") as handle:
+            reader = WavReader(handle, 1 << 20)
+            samples = np.concatenate(list(reader.blocks())).astype(np.float32)
+        raw = tmp_path / f"{index}.f32"
+        samples.tofile(raw)
+        items.append({"path": str(raw), "sampleRate": reader.format.sample_rate, "samples": samples, "name": path.name})
+    assert len(items) == 24
+    output = run_node(
+        "const m = await import('./dist/core/index.js');"
+        "const { readFileSync } = await import('node:fs');"
+        "const out = JSON.parse(readFileSync(0, 'utf8')).map(({ path, sampleRate }) => {"
+        "  const bytes = readFileSync(path);"
+        "  const samples = new Float32Array(bytes.buffer, bytes.byteOffset, bytes.length / 4);"
+        "  return m.analyzeBuffer(samples, sampleRate, { preset: 'default', includeEnergies: true })"
+        "    .map((f) => [f.energies[5], f.kiss, f.lipsClosed, f.mouthOpen]);"
+        "});"
+        "process.stdout.write(JSON.stringify(out));",
+        stdin=json.dumps([{"path": item["path"], "sampleRate": item["sampleRate"]} for item in items]),
+    )
+    for item, rows in zip(items, json.loads(output)):
+        expected = np.array(rows)
+        frames = analyze_buffer(item["samples"], item["sampleRate"], preset="default", include_energies=True)
+        gamma = frames.energies[:, 5]
+        assert np.flatnonzero(np.diff(gamma)).tolist() == np.flatnonzero(np.diff(expected[:, 0])).tolist(), item["name"]
+        assert np.abs(gamma - expected[:, 0]).max() <= 1e-12, item["name"]
+        assert np.abs(frames.weights - expected[:, 1:]).max() <= 1e-9, item["name"]
