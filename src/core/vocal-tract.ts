@@ -52,8 +52,10 @@ export const REFERENCE_FORMANT_SPACING_HZ =
 export class FormantSpacing {
   /** Highest spectrum bin read (the analysis band's top); the caller's spectrum must reach it. */
   readonly topBin: number;
-  /** The formants F1–F3 of the last frame measured, in Hz (0 past the ones found). */
+  /** The first three formants of the last frame that had three, in Hz. */
   readonly formants = new Float64Array(3);
+  // Peaks of the frame being measured: copied to `formants` only when there are three.
+  private readonly peaks = new Float64Array(3);
   private readonly effectiveRate: number;
   private readonly cosines: Float64Array;
   private readonly emphasis: Float64Array;
@@ -150,7 +152,6 @@ export class FormantSpacing {
     }
     const hzPerPoint = this.effectiveRate / 2 / points;
     let found = 0;
-    this.formants.fill(0);
     for (let j = 1; j < points && found < 3; j++) {
       const here = envelope[j] as number;
       const left = envelope[j - 1] as number;
@@ -163,10 +164,11 @@ export class FormantSpacing {
       // within ±bandwidth/2. Broad humps are the source spectrum or the ripple of a flat spectrum.
       const bandwidth = curvature < 0 ? 2 * Math.sqrt((2 * Math.LN2) / -curvature) * hzPerPoint : Infinity;
       if (hz < e.minFormantHz || bandwidth > e.maxBandwidthHz) continue;
-      this.formants[found++] = hz;
+      this.peaks[found++] = hz;
     }
     if (found < 3) return Number.NaN;
-    const f = this.formants;
+    const f = this.peaks;
+    this.formants.set(f);
     return (0.5 * (f[0] as number) + 1.5 * (f[1] as number) + 2.5 * (f[2] as number)) / 8.75;
   }
 }
