@@ -38,7 +38,7 @@ export async function analyzeFile(
   let samplesSeen = 0;
   const result = await decodeFile(
     path,
-    (samples, sampleRate) => {
+    (samples, sampleRate, finite) => {
       if (engine === null) {
         if (!(sampleRate >= MIN_SAMPLE_RATE && sampleRate <= MAX_SAMPLE_RATE)) {
           throw new InputError(`sample rate ${sampleRate} Hz is outside ${MIN_SAMPLE_RATE}…${MAX_SAMPLE_RATE} Hz`);
@@ -48,12 +48,14 @@ export async function analyzeFile(
         onFrame = (frame) => created.add(frame);
         builder = created;
       }
-      for (let i = 0; i < samples.length; i++) {
-        if (!Number.isFinite(samples[i] as number)) {
-          const index = samplesSeen + i;
-          throw new InputError(
-            `sample ${index} (at ${(index / sampleRate).toFixed(3)} s) is ${String(samples[i])}; audio samples must be finite`,
-          );
+      if (!finite) {
+        for (let i = 0; i < samples.length; i++) {
+          if (!Number.isFinite(samples[i] as number)) {
+            const index = samplesSeen + i;
+            throw new InputError(
+              `sample ${index} (at ${(index / sampleRate).toFixed(3)} s) is ${String(samples[i])}; audio samples must be finite`,
+            );
+          }
         }
       }
       samplesSeen += samples.length;

@@ -19,8 +19,11 @@ export const AUDIO_EXTENSIONS = ['.wav', '.wave', '.mp3', '.ogg', '.oga', '.opus
 /** Bytes read per call: the one fixed buffer that bounds memory while decoding. */
 export const READ_BLOCK_BYTES = 64 * 1024;
 
-/** Receives decoded mono audio; `samples` is reused after the call. */
-export type AudioSink = (samples: Float32Array, sampleRate: number) => void;
+/**
+ * Receives decoded mono audio; `samples` is reused after the call. `finite` is true when the source
+ * cannot hold a NaN or an infinity (integer PCM), so the receiver may skip checking for them.
+ */
+export type AudioSink = (samples: Float32Array, sampleRate: number, finite: boolean) => void;
 
 /** What decoding a file found. */
 export interface DecodeResult {
@@ -129,6 +132,49 @@ async function createDecoder(format: Exclude<AudioFormat, 'wav'>): Promise<Strea
   }
 }
 
+/**
+ * Reads a file front to back in blocks of {@link READ_BLOCK_BYTES} into two alternating buffers, and
+ * asks for the next block as soon as it hands one out: the read then runs on the I/O thread while
+ * the caller decodes, instead of the decoder waiting for every block in turn. A block stays valid
+ * until the next call to {@link BlockReader.next}.
+ */
+class BlockReader {
+  private readonly buffers = [new Uint8Array(READ_BLOCK_BYTES), new Uint8Array(READ_BLOCK_BYTES)];
+  private turn = 0;
+  private pending: Promise<Uint8Array>;
+
+  constructor(private readonly handle: FileHandle) {
+    this.pending = this.start();
+  }
+
+  /** The next block; empty at the end of the file. */
+  async next(): Promise<Uint8Array> {
+    const block = await this.pending;
+    this.pending = block.length > 0 ? this.start() : Promise.resolve(block);
+    return block;
+  }
+
+  /** Waits for a read still under way, so the file can be closed (its error, if any, is not wanted then). */
+  async settle(): Promise<void> {
+    await this.pending.catch(() => undefined);
+  }
+
+  private start(): Promise<Uint8Array> {
+    const buffer = this.buffers[this.turn] as Uint8Array;
+    this.turn ^= 1;
+    const read = this.handle.read(buffer, 0, buffer.length, null).then(
+      ({ bytesRead }) => buffer.subarray(0, bytesRead),
+      (error: unknown) => {
+        throw new InputError(describeFsError(error));
+      },
+    );
+    // A read that fails after the caller stopped (bad header, decoder error) must not become an
+    // unhandled rejection; next() still sees the failure when it awaits the same promise.
+    read.catch(() => undefined);
+    return read;
+  }
+}
+
 const FORMAT_LABEL: Record<AudioFormat, string> = {
   wav: 'WAV',
   mp3: 'MP3',
@@ -154,19 +200,13 @@ export async function decodeFile(path: string, sink: AudioSink, onProgress?: Byt
   } catch (error) {
     throw new InputError(describeFsError(error));
   }
+  let reader: BlockReader | null = null;
   try {
     const stat = await handle.stat();
     if (stat.isDirectory()) throw new InputError('is a folder, not a file');
     const total = stat.size;
-    const buffer = new Uint8Array(READ_BLOCK_BYTES);
-    const read = async (): Promise<Uint8Array> => {
-      try {
-        const { bytesRead } = await handle.read(buffer, 0, buffer.length, null);
-        return buffer.subarray(0, bytesRead);
-      } catch (error) {
-        throw new InputError(describeFsError(error));
-      }
-    };
+    reader = new BlockReader(handle);
+    const read = reader.next.bind(reader);
     let block = await read();
     const format = sniffFormat(block);
     if (format === null) throw new InputError(describeUnknown(block));
@@ -176,7 +216,10 @@ export async function decodeFile(path: string, sink: AudioSink, onProgress?: Byt
       try {
         while (block.length > 0) {
           bytesRead += block.length;
-          parser.push(block, (samples) => sink(samples, (parser.format as WavFormat).sampleRate));
+          parser.push(block, (samples) => {
+            const wavFormat = parser.format as WavFormat;
+            sink(samples, wavFormat.sampleRate, wavFormat.encoding === 'pcm');
+          });
           onProgress?.(bytesRead, total);
           if (parser.finished) break;
           block = await read();
@@ -215,7 +258,7 @@ export async function decodeFile(path: string, sink: AudioSink, onProgress?: Byt
         mono[i] = sum * scale;
       }
       samples += count;
-      sink(mono.subarray(0, count), sampleRate);
+      sink(mono.subarray(0, count), sampleRate, false);
     };
     try {
       while (block.length > 0) {
@@ -230,6 +273,7 @@ export async function decodeFile(path: string, sink: AudioSink, onProgress?: Byt
     }
     return { format, sampleRate, samples };
   } finally {
+    await reader?.settle();
     await handle.close();
   }
 }

@@ -319,10 +319,9 @@ export class WavParser {
       this.partialFill = 0;
       at = take;
     }
-    while (at + block <= bytes.length) {
-      out[written++] = mixFrame(bytes, at, fmt);
-      at += block;
-    }
+    const whole = Math.floor((bytes.length - at) / block);
+    written = decodeFrames(bytes, at, whole, fmt, out, written);
+    at += whole * block;
     if (at < bytes.length) {
       this.partial.set(bytes.subarray(at), 0);
       this.partialFill = bytes.length - at;
@@ -333,6 +332,8 @@ export class WavParser {
 }
 
 const floatView = new DataView(new ArrayBuffer(8));
+/** Whether typed-array views read this machine's memory as little-endian, the byte order of a WAV. */
+const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
 
 function readChannel(bytes: Uint8Array, at: number, fmt: Omit<WavFormat, 'dataBytes'>): number {
   if (fmt.encoding === 'float') {
@@ -357,6 +358,49 @@ function readChannel(bytes: Uint8Array, at: number, fmt: Omit<WavFormat, 'dataBy
     default:
       return (u32(bytes, at) | 0) / 2147483648;
   }
+}
+
+/**
+ * Decodes `frames` whole sample frames from `bytes[at …]` into `out[written …]` and returns the new
+ * write index. The common layouts get their own loops (one per file rather than a dispatch per
+ * sample, which was most of the parsing time); each computes exactly what {@link mixFrame} does.
+ */
+function decodeFrames(
+  bytes: Uint8Array,
+  at: number,
+  frames: number,
+  fmt: Omit<WavFormat, 'dataBytes'>,
+  out: Float32Array,
+  written: number,
+): number {
+  const channels = fmt.channels;
+  const end = written + frames;
+  const block = fmt.blockAlign;
+  if (fmt.encoding === 'pcm' && fmt.bitsPerSample === 16 && channels <= 2) {
+    if (channels === 1 && LITTLE_ENDIAN && (bytes.byteOffset + at) % 2 === 0) {
+      // Aligned 16-bit mono: one load per sample from an Int16Array view over the same bytes.
+      const pcm = new Int16Array(bytes.buffer, bytes.byteOffset + at, frames);
+      for (let i = 0; i < frames; i++) out[written + i] = (pcm[i] as number) / 32768;
+    } else if (channels === 1) {
+      for (let w = written; w < end; w++, at += 2) {
+        out[w] = ((((bytes[at] as number) | ((bytes[at + 1] as number) << 8)) << 16) >> 16) / 32768;
+      }
+    } else {
+      for (let w = written; w < end; w++, at += 4) {
+        const left = ((((bytes[at] as number) | ((bytes[at + 1] as number) << 8)) << 16) >> 16) / 32768;
+        const right = ((((bytes[at + 2] as number) | ((bytes[at + 3] as number) << 8)) << 16) >> 16) / 32768;
+        out[w] = (0 + left + right) / 2;
+      }
+    }
+    return end;
+  }
+  if (fmt.encoding === 'float' && fmt.bitsPerSample === 32 && channels === 1) {
+    const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+    for (let w = written; w < end; w++, at += 4) out[w] = view.getFloat32(at, true);
+    return end;
+  }
+  for (let w = written; w < end; w++, at += block) out[w] = mixFrame(bytes, at, fmt);
+  return end;
 }
 
 function mixFrame(bytes: Uint8Array, at: number, fmt: Omit<WavFormat, 'dataBytes'>): number {

@@ -173,6 +173,8 @@ export class LipSyncEngine {
     const size = ring.length;
     let emitted = 0;
     let offset = 0;
+    // A typed array is copied with set(), which converts each value to float32 exactly as the loop below does.
+    const typed = ArrayBuffer.isView(samples) ? (samples as unknown as Float32Array) : null;
     while (offset < length) {
       const untilFrame = this.nextFrameEnd - this.samplesIn;
       const count = Math.min(length - offset, untilFrame);
@@ -182,7 +184,8 @@ export class LipSyncEngine {
         const run = Math.min(count - done, size - write);
         const from = offset + done;
         // Non-finite samples are silenced when the analyser reads the ring, not here.
-        for (let i = 0; i < run; i++) ring[write + i] = samples[from + i] as number;
+        if (typed !== null) ring.set(typed.subarray(from, from + run), write);
+        else for (let i = 0; i < run; i++) ring[write + i] = samples[from + i] as number;
         done += run;
         write = write + run === size ? 0 : write + run;
       }

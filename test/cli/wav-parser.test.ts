@@ -91,6 +91,27 @@ describe('WavParser encodings', () => {
     for (const sizes of [[1], [2, 3], [5, 1, 4096], [7, 11, 13]]) expect(parse(bytes, sizes).samples).toEqual(whole);
   });
 
+  it('decodes 16-bit mono and stereo and 32-bit float mono exactly, on aligned or odd byte offsets', () => {
+    const noise = seededRandom(7);
+    const left = Array.from({ length: 999 }, () => noise() * 2 - 1);
+    const right = left.map((value, i) => (i % 3 === 0 ? -1 : value * 0.3));
+    const cases: [Buffer, (data: Buffer, frame: number) => number][] = [
+      [buildWav({ bits: 16, channels: [left] }), (data, i) => data.readInt16LE(2 * i) / 32768],
+      [
+        buildWav({ bits: 16, channels: [left, right] }),
+        (data, i) => (data.readInt16LE(4 * i) / 32768 + data.readInt16LE(4 * i + 2) / 32768) / 2,
+      ],
+      [buildWav({ encoding: 'float', bits: 32, channels: [left] }), (data, i) => data.readFloatLE(4 * i)],
+    ];
+    for (const [bytes, sample] of cases) {
+      const data = bytes.subarray(44);
+      const expected = Float32Array.from({ length: left.length }, (_, i) => sample(data, i));
+      // Odd block sizes put the data at odd offsets of the blocks and split sample frames between them.
+      for (const sizes of [[bytes.length], [1], [3, 5], [4097, 7]])
+        expect(parse(bytes, sizes).samples).toEqual(expected);
+    }
+  });
+
   it('skips unknown chunks, including odd-sized ones with their pad byte, and stops after data', () => {
     const bytes = buildWav({
       channels: [[0.25, -0.25]],
