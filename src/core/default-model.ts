@@ -220,10 +220,8 @@ export class DefaultModel {
     const window = this.window;
     windowRing(ring, start, window, input);
     const power = this.power;
-    this.fft.power(input, power, this.activeBins);
     // |2X[k]/L|²: a full-scale sine reads about 0 dB whatever the window length.
-    const scale = 4 / (length * length);
-    for (let k = 0; k < this.activeBins; k++) power[k] = (power[k] as number) * scale;
+    this.fft.power(input, power, this.activeBins, 4 / (length * length));
 
     const b = this.bands;
     const openDb = this.bandDb(b[0] as number, b[1] as number);

@@ -49,9 +49,11 @@ export class RealFft {
    * @param input - N real samples.
    * @param power - Output, at least `bins` long.
    * @param bins - Number of bins to write, from bin 0, at most N/2; default N/2.
+   * @param scale - Factor applied to each |X[k]|² as it is written, dimensionless; default 1 (none). It saves
+   *   the caller a second pass over the bins and gives the same values as multiplying afterwards.
    * @returns The number of bins written.
    */
-  power(input: Float64Array, power: Float64Array, bins = this.size >> 1): number {
+  power(input: Float64Array, power: Float64Array, bins = this.size >> 1, scale = 1): number {
     const half = this.size >> 1;
     const z = this.packedOut;
     this.half.transform(z, input);
@@ -72,7 +74,7 @@ export class RealFft {
       const wi = -(sin[k] as number);
       const re = evenRe + wr * oddRe - wi * oddIm;
       const im = evenIm + wr * oddIm + wi * oddRe;
-      power[k] = re * re + im * im;
+      power[k] = (re * re + im * im) * scale;
     }
     return count;
   }

@@ -14,6 +14,8 @@ import {
 import { RIGS, RIG_NAMES, type RigName } from '../../src/core/rigs.js';
 import { analyzeBuffer } from '../../src/core/index.js';
 import { readWav } from '../helpers/wav.js';
+import { fixed4 } from '../../src/core/formats/exporter.js';
+import { seededRandom } from '../../bench/wav-fuzz.mjs';
 
 function metadata(duration: number, frameRate: number): TrackMetadata {
   return {
@@ -77,6 +79,24 @@ describe('TrackBuilder: sample-and-hold onto the output frame rate', () => {
     const track = builder.finish(metadata(5, 1000));
     expect(track.frameCount).toBe(5001);
     expect(track.kiss[5000]).toBe(1);
+  });
+});
+
+describe('fixed4', () => {
+  it('writes what toFixed(4) writes: every frame time of an hour at common rates, weights, ties and negatives', () => {
+    const values: number[] = [];
+    for (const rate of [24, 25, 29.97, 30, 50, 60, 100]) for (let k = 0; k <= 3600 * rate; k++) values.push(k / rate);
+    const noise = seededRandom(3);
+    for (let i = 0; i < 200_000; i++) values.push(Math.fround(noise()), noise() * 7000, -noise() * 1e-4);
+    // Decimal ties and their float32 roundings, where the scaled value sits on or next to .5.
+    for (let n = 0; n <= 100_000; n++) values.push((n + 0.5) / 10000, Math.fround((n + 0.5) / 10000), n / 10000);
+    values.push(6710.88635, 6710.8864, 6710.88645, 1e21, -1.5, Number.MIN_VALUE, 0, -0, NaN, Infinity);
+    let mismatches = 0;
+    for (const value of values) {
+      const reference = value.toFixed(4);
+      if (fixed4(value) !== (reference === '-0.0000' ? '0.0000' : reference)) mismatches++;
+    }
+    expect(mismatches).toBe(0);
   });
 });
 
