@@ -34,8 +34,13 @@ export interface Exporter {
   export(track: LipTrack, context: ExportContext): Iterable<string>;
 }
 
-/** Rows per yielded chunk: big enough to be fast, small enough to keep memory flat. */
-export const ROWS_PER_CHUNK = 4096;
+/**
+ * Rows per yielded chunk: big enough to be fast, small enough to keep memory flat. A chunk's pieces
+ * live until it is yielded; at 4096 rows they outlived the young-generation collections and piled up
+ * in the old generation (a 60-minute JSON export raised peak RSS by 14 MB, against 6 MB at 1024 rows,
+ * at the same speed; bench/cli.mjs measures the whole run).
+ */
+export const ROWS_PER_CHUNK = 1024;
 
 /** Zeros that pad the decimals of {@link fixed4}'s fast path, indexed by the number of digits of the decimals minus one. */
 const DECIMAL_PADDING = ['000', '00', '0', ''];
