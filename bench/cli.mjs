@@ -110,13 +110,17 @@ console.log(
     .join(' ')}; best of 3 runs)`,
 );
 const startup = best(3, () => run(['--version']));
-const single = best(3, () => run(['analyze', tenMinutes, '-o', join(work, 'out.json'), '--jobs', '1']));
 console.log(`  process start-up (--version):               ${startup.seconds.toFixed(3)} s`);
-console.log(
-  `  10-min WAV -> JSON, 1 thread:                ${single.seconds.toFixed(3)} s  = ${(600 / single.seconds).toFixed(0)}x real time` +
-    ` (${(600 / Math.max(1e-3, single.seconds - startup.seconds)).toFixed(0)}x without start-up;` +
-    ` ${(600 / single.cpuSeconds).toFixed(0)}x per CPU second)`,
-);
+for (const preset of ['default', 'paper']) {
+  const single = best(3, () =>
+    run(['analyze', tenMinutes, '-o', join(work, 'out.json'), '--jobs', '1', '--preset', preset]),
+  );
+  console.log(
+    `  10-min WAV -> JSON, 1 thread, ${preset.padEnd(8)}     ${single.seconds.toFixed(3)} s  = ${(600 / single.seconds).toFixed(0)}x real time` +
+      ` (${(600 / Math.max(1e-3, single.seconds - startup.seconds)).toFixed(0)}x without start-up;` +
+      ` ${(600 / single.cpuSeconds).toFixed(0)}x per CPU second)${preset === 'default' ? '  (goal >= 1000x)' : ''}`,
+  );
+}
 const batch1 = best(3, () => run(['analyze', batch, '--out-dir', join(work, 'out1'), '--jobs', '1']));
 const batch2 = best(3, () => run(['analyze', batch, '--out-dir', join(work, 'out2'), '--jobs', '2']));
 console.log(
@@ -158,5 +162,10 @@ const fuzz = fuzzWavParser(WavParser, WavFormatError, 100_000, 42);
 const fuzzSeconds = Number(process.hrtime.bigint() - fuzzStart) / 1e9;
 console.log(
   `  WAV parser fuzz: 100000 mutated files in ${fuzzSeconds.toFixed(2)} s, ${fuzz.accepted} decoded, ${fuzz.rejected} rejected, 0 unexpected exceptions`,
+);
+console.log(
+  `  load average at the end:                     ${loadavg()
+    .map((value) => value.toFixed(1))
+    .join(' ')}`,
 );
 rmSync(work, { recursive: true, force: true });
