@@ -1,7 +1,9 @@
 // Benchmark of the `lipsync` command (run with `npm run bench:cli`, which builds first):
-// - throughput as × real time, WAV → JSON, on a 10-minute generated speech file: one thread, and a
+// - throughput as × real time (audio seconds / wall seconds, and / CPU seconds of all threads), WAV → JSON,
+//   on a 10-minute generated speech file: one thread with the default and the paper preset, and a
 //   batch of four such files on --jobs 1 vs --jobs 2;
 // - peak memory (max RSS) for a 60-minute WAV vs a 1-minute one, and the same for FLAC;
+// - where the time goes, in this process: reading and parsing, analysis, JSON text;
 // - the WAV parser fuzz at 10^5 mutated files.
 // Every figure is measured in this run; the machine is shared, so read ratios, not absolutes.
 import { execFileSync, spawnSync } from 'node:child_process';
@@ -11,6 +13,10 @@ import { join } from 'node:path';
 import { Buffer } from 'node:buffer';
 import { fileURLToPath } from 'node:url';
 import { WavFormatError, WavParser } from '../dist/cli/wav-parser.js';
+import { decodeFile } from '../dist/cli/decode.js';
+import { analyzeFile } from '../dist/cli/analyze.js';
+import { EXPORTERS } from '../dist/core/formats/index.js';
+import { RIGS } from '../dist/core/rigs.js';
 import { fuzzWavParser } from './wav-fuzz.mjs';
 
 const root = fileURLToPath(new URL('..', import.meta.url));
@@ -84,13 +90,16 @@ function run(args) {
   return { seconds, cpuSeconds: Number(usage[2]) / 1e6, rssMb: Number(usage[1]) / 1024 };
 }
 
+/** The fastest of `times` runs by wall time; `leastCpuSeconds` is the lowest CPU time among them (CPU time is noisy too). */
 function best(times, fn) {
   let fastest = null;
+  let leastCpuSeconds = Infinity;
   for (let i = 0; i < times; i++) {
     const result = fn();
+    leastCpuSeconds = Math.min(leastCpuSeconds, result.cpuSeconds);
     if (fastest === null || result.seconds < fastest.seconds) fastest = result;
   }
-  return fastest;
+  return { ...fastest, leastCpuSeconds };
 }
 
 const pcm = speechPcm();
@@ -107,7 +116,7 @@ for (let i = 0; i < 4; i++) copyFileSync(tenMinutes, join(batch, `take-${i}.wav`
 console.log(
   `lipsync CLI bench (node ${process.version}, ${availableParallelism()} cores, load average ${loadavg()
     .map((value) => value.toFixed(1))
-    .join(' ')}; best of 3 runs)`,
+    .join(' ')}; best of 3 runs, wall and CPU time each)`,
 );
 const startup = best(3, () => run(['--version']));
 console.log(`  process start-up (--version):               ${startup.seconds.toFixed(3)} s`);
@@ -118,7 +127,7 @@ for (const preset of ['default', 'paper']) {
   console.log(
     `  10-min WAV -> JSON, 1 thread, ${preset.padEnd(8)}     ${single.seconds.toFixed(3)} s  = ${(600 / single.seconds).toFixed(0)}x real time` +
       ` (${(600 / Math.max(1e-3, single.seconds - startup.seconds)).toFixed(0)}x without start-up;` +
-      ` ${(600 / single.cpuSeconds).toFixed(0)}x per CPU second)${preset === 'default' ? '  (goal >= 1000x)' : ''}`,
+      ` ${(600 / single.leastCpuSeconds).toFixed(0)}x per CPU second)${preset === 'default' ? '  (goal >= 1000x)' : ''}`,
   );
 }
 const batch1 = best(3, () => run(['analyze', batch, '--out-dir', join(work, 'out1'), '--jobs', '1']));
@@ -156,6 +165,36 @@ console.log(
   `  60-min FLAC -> JSON, 1 thread:               ${flac60.seconds.toFixed(1)} s = ${(3600 / flac60.seconds).toFixed(0)}x real time` +
     ` (${(3600 / flac60.cpuSeconds).toFixed(0)}x per CPU second)`,
 );
+
+// Where the time of one run goes, in this process (no start-up), best of 3 after a warm-up run.
+async function fastest(times, fn) {
+  let best = Infinity;
+  await fn();
+  for (let i = 0; i < times; i++) {
+    const started = process.hrtime.bigint();
+    await fn();
+    best = Math.min(best, Number(process.hrtime.bigint() - started) / 1e9);
+  }
+  return best;
+}
+const settings = (preset) => ({ engine: { preset }, frameRate: 60, generator: 'bench' });
+const decodeOnly = await fastest(3, () => decodeFile(tenMinutes, () => undefined));
+const analyseDefault = await fastest(3, () => analyzeFile(tenMinutes, settings('default')));
+const analysePaper = await fastest(3, () => analyzeFile(tenMinutes, settings('paper')));
+const { track } = await analyzeFile(tenMinutes, settings('default'));
+const exportJson = await fastest(3, () => {
+  let characters = 0;
+  for (const chunk of EXPORTERS.json.export(track, { rigName: 'paper', rig: RIGS.paper })) characters += chunk.length;
+  return characters;
+});
+const split = (label, seconds) =>
+  console.log(
+    `  in process, 10-min WAV: ${label.padEnd(22)} ${(seconds * 1000).toFixed(0).padStart(4)} ms = ${(600 / seconds).toFixed(0)}x real time`,
+  );
+split('read + parse only', decodeOnly);
+split('+ analysis, default', analyseDefault);
+split('+ analysis, paper', analysePaper);
+split('JSON text (36000 frames)', exportJson);
 
 const fuzzStart = process.hrtime.bigint();
 const fuzz = fuzzWavParser(WavParser, WavFormatError, 100_000, 42);
