@@ -16,7 +16,7 @@ export type AudioFormat = 'wav' | 'mp3' | 'ogg-vorbis' | 'opus' | 'flac';
 /** File name suffixes picked up when a folder is scanned (lower case). */
 export const AUDIO_EXTENSIONS = ['.wav', '.wave', '.mp3', '.ogg', '.oga', '.opus', '.flac'] as const;
 
-/** Bytes read per call: the one fixed buffer that bounds memory while decoding. */
+/** Bytes read per call; the two read buffers of this size are what bounds memory while decoding. */
 export const READ_BLOCK_BYTES = 64 * 1024;
 
 /**
@@ -184,7 +184,7 @@ const FORMAT_LABEL: Record<AudioFormat, string> = {
 };
 
 /**
- * Decodes a file block by block with one fixed-size read buffer and hands mono samples to `sink`
+ * Decodes a file block by block with two fixed-size read buffers and hands mono samples to `sink`
  * as they are decoded, so memory does not grow with the file's length (the compressed decoders
  * keep their own small frame buffers).
  *

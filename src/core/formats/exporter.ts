@@ -55,8 +55,8 @@ const FAST_FIXED4_LIMIT = 2 ** 26;
  * non-negative values below 6710.8864 are rounded here by integer arithmetic. That gives the same
  * digits as `toFixed` whenever the scaled value is not within 10⁻⁶ of a tie (half-way between two
  * results), where the rounding error of the scaling could matter; those and all other values go
- * through `toFixed`. The test suite compares both on every frame time of an hour at common rates
- * and on millions of random weights.
+ * through `toFixed`. The test suite compares both on every frame time of an hour at common rates,
+ * on random weights and times, and on decimal ties (about 2 million values).
  */
 export function fixed4(value: number): string {
   const scaled = value * 10000;
