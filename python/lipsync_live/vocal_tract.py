@@ -92,13 +92,10 @@ class FormantSpacing:
         self._emphasis = emphasis
         points = e["envelopePoints"]
         envelope_cos = np.empty((points + 1, order + 1))
-        envelope_sin = np.empty((points + 1, order + 1))
         for j in range(points + 1):
             for m in range(order + 1):
                 envelope_cos[j, m] = math.cos((math.pi * j * m) / points)
-                envelope_sin[j, m] = math.sin((math.pi * j * m) / points)
         self._envelope_cos = envelope_cos
-        self._envelope_sin = envelope_sin
 
     def measure(self, power) -> float:
         """The least-squares formant spacing of one frame, dF = sum (n - 1/2) Fn / sum (n - 1/2)^2 over
@@ -131,11 +128,20 @@ class FormantSpacing:
             error *= 1 - reflection * reflection
             if not (error > 0):
                 return math.nan
-        coefficients = np.array(a)
-        re = np.cumsum(coefficients * self._envelope_cos, axis=1)[:, -1]
-        # im -= a[m] sin(...) from 0: the running sum of the negated products is the same arithmetic.
-        im = np.cumsum(-(coefficients * self._envelope_sin), axis=1)[:, -1]
-        envelope = [_minus_log(value) for value in (re * re + im * im).tolist()]
+        # |A(e^iw)|^2 = c0 + 2 sum c_m cos(m w) with c_m = sum a_i a_(i+m), summed left to right as in TS.
+        c0 = 0.0
+        for i in range(order + 1):
+            c0 += a[i] * a[i]
+        twice = [0.0] * (order + 1)
+        for m in range(1, order + 1):
+            total = 0.0
+            for i in range(order + 1 - m):
+                total += a[i] * a[i + m]
+            twice[m] = 2 * total
+        terms = np.array(twice) * self._envelope_cos
+        terms[:, 0] = c0
+        gains = np.cumsum(terms, axis=1)[:, -1].tolist()
+        envelope = [_minus_log(value) for value in gains]
         points = e["envelopePoints"]
         hz_per_point = self._effective_rate / 2 / points
         found = 0

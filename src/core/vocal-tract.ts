@@ -45,6 +45,9 @@ export const VOCAL_TRACT_ESTIMATION = {
 export const REFERENCE_FORMANT_SPACING_HZ =
   VOCAL_TRACT_ESTIMATION.speedOfSoundCmPerS / (2 * VOCAL_TRACT_ESTIMATION.referenceLengthCm);
 
+/** 1 + a margin far above the rounding of Math.log, so that no peak of −ln |A|² is missed by testing |A|² first. */
+const NEAR_MINIMUM = 1 + 1e-9;
+
 /**
  * Reads the first three formants of one frame from its power spectrum and returns their spacing.
  * Allocation-free after construction; one instance per sample rate and transform length.
@@ -60,8 +63,9 @@ export class FormantSpacing {
   private readonly cosines: Float64Array;
   private readonly emphasis: Float64Array;
   private readonly envelopeCos: Float64Array;
-  private readonly envelopeSin: Float64Array;
+  private readonly twiceLagProducts: Float64Array;
   private readonly autocorrelation: Float64Array;
+  private readonly weighted: Float64Array;
   private readonly predictor: Float64Array;
   private readonly previous: Float64Array;
   private readonly envelope: Float64Array;
@@ -88,17 +92,26 @@ export class FormantSpacing {
     }
     const points = e.envelopePoints;
     this.envelopeCos = new Float64Array((points + 1) * (order + 1));
-    this.envelopeSin = new Float64Array((points + 1) * (order + 1));
     for (let j = 0; j <= points; j++) {
-      for (let m = 0; m <= order; m++) {
-        this.envelopeCos[j * (order + 1) + m] = Math.cos((Math.PI * j * m) / points);
-        this.envelopeSin[j * (order + 1) + m] = Math.sin((Math.PI * j * m) / points);
-      }
+      for (let m = 0; m <= order; m++) this.envelopeCos[j * (order + 1) + m] = Math.cos((Math.PI * j * m) / points);
     }
+    this.twiceLagProducts = new Float64Array(order + 1);
     this.autocorrelation = new Float64Array(order + 1);
+    this.weighted = new Float64Array(top + 1);
     this.predictor = new Float64Array(order + 1);
     this.previous = new Float64Array(order + 1);
     this.envelope = new Float64Array(points + 1);
+  }
+
+  /** |A|² at envelope point `j` from c0 and the doubled lag products of the predictor. */
+  private envelopeAt(j: number, c0: number): number {
+    const order = VOCAL_TRACT_ESTIMATION.lpcOrder;
+    const row = j * (order + 1);
+    const twice = this.twiceLagProducts;
+    const cosines = this.envelopeCos;
+    let value = c0;
+    for (let m = 1; m <= order; m++) value += (twice[m] as number) * (cosines[row + m] as number);
+    return value;
   }
 
   /**
@@ -112,12 +125,14 @@ export class FormantSpacing {
     const order = e.lpcOrder;
     const top = this.topBin;
     const r = this.autocorrelation;
+    const weighted = this.weighted;
+    const emphasis = this.emphasis;
+    const cosines = this.cosines;
+    for (let k = 0; k <= top; k++) weighted[k] = (power[k] as number) * (emphasis[k] as number);
     for (let m = 0; m <= order; m++) {
       const row = m * (top + 1);
       let sum = 0;
-      for (let k = 0; k <= top; k++) {
-        sum += (power[k] as number) * (this.emphasis[k] as number) * (this.cosines[row + k] as number);
-      }
+      for (let k = 0; k <= top; k++) sum += (weighted[k] as number) * (cosines[row + k] as number);
       r[m] = sum;
     }
     const r0 = r[0] as number;
@@ -139,23 +154,32 @@ export class FormantSpacing {
       if (!(error > 0)) return Number.NaN;
     }
     const points = e.envelopePoints;
-    const envelope = this.envelope;
-    for (let j = 0; j <= points; j++) {
-      const row = j * (order + 1);
-      let re = 0;
-      let im = 0;
-      for (let m = 0; m <= order; m++) {
-        re += (a[m] as number) * (this.envelopeCos[row + m] as number);
-        im -= (a[m] as number) * (this.envelopeSin[row + m] as number);
-      }
-      envelope[j] = -Math.log(re * re + im * im);
+    const gain = this.envelope;
+    // |A(e^iω)|² = c0 + 2·Σ c_m·cos(mω) with c_m = Σ a_i·a_(i+m): one cosine sum per point instead of a
+    // complex one. Evaluated point by point only as far as the scan needs (F3 is usually well below the top).
+    const twice = this.twiceLagProducts;
+    let c0 = 0;
+    for (let i = 0; i <= order; i++) c0 += (a[i] as number) * (a[i] as number);
+    for (let m = 1; m <= order; m++) {
+      let sum = 0;
+      for (let i = 0; i + m <= order; i++) sum += (a[i] as number) * (a[i + m] as number);
+      twice[m] = 2 * sum;
     }
+    gain[0] = this.envelopeAt(0, c0);
+    gain[1] = this.envelopeAt(1, c0);
     const hzPerPoint = this.effectiveRate / 2 / points;
     let found = 0;
     for (let j = 1; j < points && found < 3; j++) {
-      const here = envelope[j] as number;
-      const left = envelope[j - 1] as number;
-      const right = envelope[j + 1] as number;
+      gain[j + 1] = this.envelopeAt(j + 1, c0);
+      const gainHere = gain[j] as number;
+      // The envelope is −ln |A|², so its peaks are minima of |A|². The logarithm is taken only near a minimum
+      // (the margin covers its rounding), and the peak test is then made on the logarithms themselves.
+      if (!(gainHere <= (gain[j - 1] as number) * NEAR_MINIMUM && gainHere <= (gain[j + 1] as number) * NEAR_MINIMUM)) {
+        continue;
+      }
+      const here = -Math.log(gainHere);
+      const left = -Math.log(gain[j - 1] as number);
+      const right = -Math.log(gain[j + 1] as number);
       if (!(here > left && here >= right)) continue;
       const curvature = left - 2 * here + right;
       const offset = curvature < 0 ? (0.5 * (left - right)) / curvature : 0;
