@@ -88,11 +88,15 @@ def test_a_port_mistake_fails_at_the_stage_where_it_happens(monkeypatch, toleran
             verify_vector("expected/paper--speech.json", tolerances)
 
 
-def verify_vector(name, tolerances):
+def load_vector(name):
+    """An expected-output vector, its input samples (float64) and their sample rate."""
     vector = load_json(VECTORS_DIR / name)
     source = load_json(VECTORS_DIR / vector["input"])
-    samples = np.array(source["samples"], dtype=np.float64)
-    sample_rate = vector["sampleRate"]
+    return vector, np.array(source["samples"], dtype=np.float64), vector["sampleRate"]
+
+
+def verify_vector(name, tolerances):
+    vector, samples, sample_rate = load_vector(name)
     options = resolve_options(preset=vector["preset"])
     assert options.fft_size == vector["params"]["fftSize"] and options.frame_rate == vector["params"]["frameRate"]
     assert options.model == vector["params"]["model"]
@@ -152,10 +156,7 @@ def test_an_estimator_port_mistake_fails_at_its_stage(monkeypatch, tolerances):
 
 
 def verify_vocal_tract(name, tolerances):
-    vector = load_json(VECTORS_DIR / name)
-    source = load_json(VECTORS_DIR / vector["input"])
-    samples = np.array(source["samples"], dtype=np.float64)
-    sample_rate = vector["sampleRate"]
+    vector, samples, sample_rate = load_vector(name)
     stages = vector["frames"]
     options = resolve_options(preset="default", include_energies=True, include_spectrum=True)
     hop = 1 / options.frame_rate
