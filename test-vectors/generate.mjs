@@ -305,10 +305,11 @@ for (const input of inputs) {
   const input64 = new Float64Array(size);
   const power = new Float64Array(size >> 1);
   const spacing = new FormantSpacing(sampleRate / size, size >> 1);
-  const estimator = new VocalTractEstimator(hop);
+  const estimator = new VocalTractEstimator();
   const t = DEFAULT_MODEL_TUNING;
   const stage = { end: [], formantSpacing: [], formants: [], vowel: [], gamma: [] };
   let bandsGamma = 1;
+  let measuredSeconds = 0;
   frames.forEach((frame) => {
     const end = Math.round(frame.time * sampleRate);
     input64.fill(0);
@@ -330,7 +331,10 @@ for (const input of inputs) {
     const openLevel = clamp01((e[1] + t.openRangeDb) / t.openRangeDb);
     const vowel = e[4] >= t.vowelGate && openLevel >= t.vowelLevel;
     if (vowel) {
-      estimator.addSpacing(dF);
+      // Every vowel frame is measured until gammaSettleSeconds of them gave formants; no input here gets that far.
+      if (Number.isFinite(dF)) measuredSeconds += hop;
+      if (measuredSeconds > t.gammaSettleSeconds) throw new Error(`${input.name}: long enough for the settled regime`);
+      estimator.addSpacing(dF, hop);
       if (Math.abs(estimator.gamma - bandsGamma) >= t.gammaStep) bandsGamma = estimator.gamma;
     }
     if (bandsGamma !== e[5]) throw new Error(`${input.name}: the model's γ ${e[5]} at ${end} is not ${bandsGamma}`);

@@ -58,6 +58,8 @@ DEFAULT_MODEL_TUNING = MappingProxyType(
         "attackRatio": 0.5,
         "vowelGate": 0.99,
         "vowelLevel": 0.5,
+        "gammaSettleSeconds": 1,
+        "gammaSettledIntervalMs": 40,
         "gammaStep": 0.01,
     }
 )
@@ -112,7 +114,9 @@ class DefaultModel:
         #: Reads the formant spacing of a frame from its power spectrum (used with gamma ``'auto'``).
         self.formant_spacing = FormantSpacing(sample_rate / self.fft_size, self.fft_size >> 1)
         #: The running estimate of gamma (used with gamma ``'auto'``).
-        self.vocal_tract = VocalTractEstimator(hop_seconds)
+        self.vocal_tract = VocalTractEstimator()
+        self.measured_seconds = 0.0
+        self.since_measured = 0.0
         self.speech_floor = 0.0
         self.fricative_floor = 0.0
         self.peak = 0.0
@@ -138,7 +142,6 @@ class DefaultModel:
         attack_s = release_s * tuning["attackRatio"]
         self.release_rate = 1 - math.exp(-hop_seconds / release_s) if release_s > 0 else 1
         self.attack_rate = 1 - math.exp(-hop_seconds / attack_s) if attack_s > 0 else 1
-        self.vocal_tract.retime(hop_seconds)
         self.auto_gamma = options.vocal_tract == "auto"
         self._set_gamma(self.vocal_tract.gamma if self.auto_gamma else options.vocal_tract)
 
@@ -161,6 +164,8 @@ class DefaultModel:
 
     def reset(self) -> None:
         """Forgets floors, peaks, smoothing and the voice's estimated gamma."""
+        self.measured_seconds = 0.0
+        self.since_measured = 0.0
         self.vocal_tract.reset()
         if self.auto_gamma:
             self._set_gamma(self.vocal_tract.gamma)
@@ -252,8 +257,20 @@ class DefaultModel:
             voiced_vowel = _clamp01(open_level * t["kissLevelGain"]) if t["kissLevelGain"] > 0 else 1
             kiss_target = _clamp01((rounding - t["roundStartDb"]) / t["roundSpanDb"]) * gate * voiced_vowel
 
-            if self.auto_gamma and gate >= t["vowelGate"] and open_level >= t["vowelLevel"]:
-                self.vocal_tract.add_spacing(self.formant_spacing.measure(power[index]))
+            self.since_measured += dt
+            settled = self.measured_seconds >= t["gammaSettleSeconds"]
+            interval = t["gammaSettledIntervalMs"] / 1000
+            # Every vowel frame until 1 s of them gave formants, then one per settled interval (the margin keeps a
+            # hop that divides the interval from slipping to the next frame by rounding).
+            due = not settled or self.since_measured >= interval - 1e-9
+            if self.auto_gamma and due and gate >= t["vowelGate"] and open_level >= t["vowelLevel"]:
+                self.since_measured = 0.0
+                spacing = self.formant_spacing.measure(power[index])
+                if math.isfinite(spacing):
+                    self.measured_seconds += dt
+                # Once settled, one measured frame stands for the whole interval, so the median weighs the voice
+                # as before.
+                self.vocal_tract.add_spacing(spacing, _js_max(dt, interval) if settled else dt)
                 estimate = self.vocal_tract.gamma
                 # The new bands apply from the next frame on; small steps are not worth moving the bin edges for.
                 if abs(estimate - self.gamma) >= t["gammaStep"]:

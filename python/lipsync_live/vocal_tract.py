@@ -173,33 +173,23 @@ class VocalTractEstimator:
     """A running median of per-frame gamma = dF / dF_ref with exponential forgetting, started from a prior at gamma = 1.
 
     The median ignores the frames whose formants were misread (one formant missed or split), and the
-    forgetting lets it follow a new speaker within ``VOCAL_TRACT_ESTIMATION["memorySeconds"]``.
-
-    Args:
-        frame_seconds: Audio time between the frames that may be added, in s.
+    forgetting lets it follow a new speaker within ``VOCAL_TRACT_ESTIMATION["memorySeconds"]``. Weights are
+    seconds of vowel audio.
     """
 
-    def __init__(self, frame_seconds: float) -> None:
+    def __init__(self) -> None:
         e = VOCAL_TRACT_ESTIMATION
         self._weights = np.zeros(e["histogramBins"])
-        self._decay = 1.0
-        self._prior_weight = 1.0
-        self.retime(frame_seconds)
         self._log_min = math.log(e["gammaRange"][0])
         self._log_step = (math.log(e["gammaRange"][1]) - self._log_min) / e["histogramBins"]
         self._total = 0.0
         self._current = 1.0
         self.reset()
 
-    def retime(self, frame_seconds: float) -> None:
-        """Sets the audio time between frames in s (the memory and the prior stay the same in seconds)."""
-        e = VOCAL_TRACT_ESTIMATION
-        self._decay = math.exp(-frame_seconds / e["memorySeconds"])
-        self._prior_weight = e["priorSeconds"] / frame_seconds
-
     def reset(self) -> None:
         """Forgets every frame and returns to the prior (gamma = 1)."""
         spread = VOCAL_TRACT_ESTIMATION["priorSpread"]
+        prior_seconds = VOCAL_TRACT_ESTIMATION["priorSeconds"]
         weights = self._weights
         total = 0.0
         for i in range(weights.shape[0]):
@@ -207,8 +197,8 @@ class VocalTractEstimator:
             weights[i] = math.exp(-0.5 * (log_gamma / spread) ** 2)
             total += weights[i]
         for i in range(weights.shape[0]):
-            weights[i] = (weights[i] * self._prior_weight) / total
-        self._total = self._prior_weight
+            weights[i] = (weights[i] * prior_seconds) / total
+        self._total = prior_seconds
         self._current = 1.0
 
     @property
@@ -216,13 +206,20 @@ class VocalTractEstimator:
         """The current estimate of gamma."""
         return self._current
 
-    def add_spacing(self, spacing_hz: float) -> None:
-        """Adds one vowel frame's formant spacing dF in Hz and updates the estimate; a non-finite value is ignored."""
-        if not math.isfinite(spacing_hz) or spacing_hz <= 0:
+    def add_spacing(self, spacing_hz: float, seconds: float) -> None:
+        """Adds one vowel frame's formant spacing dF in Hz and updates the estimate; a non-finite value is ignored.
+
+        Args:
+            spacing_hz: dF of the frame in Hz.
+            seconds: Vowel audio the frame stands for, in s (its hop, or more when only some frames are measured):
+                its weight, and how far everything before it fades (with the memory time constant).
+        """
+        if not math.isfinite(spacing_hz) or spacing_hz <= 0 or not (seconds > 0):
             return
-        self._weights *= self._decay
-        self._total *= self._decay
-        self._add(spacing_hz / REFERENCE_FORMANT_SPACING_HZ, 1)
+        decay = math.exp(-seconds / VOCAL_TRACT_ESTIMATION["memorySeconds"])
+        self._weights *= decay
+        self._total *= decay
+        self._add(spacing_hz / REFERENCE_FORMANT_SPACING_HZ, seconds)
         self._current = self._median()
 
     def _add(self, gamma: float, weight: float) -> None:

@@ -191,11 +191,11 @@ def verify_vocal_tract(name, tolerances):
 
     # The running estimate from the spacing of the vector's vowel frames, then the engine's own vowel frames
     # (from its gate and jaw-band level), which fed the same estimate to its model.
-    estimator = VocalTractEstimator(hop)
+    estimator = VocalTractEstimator()
     estimates = []
     for index, is_vowel in enumerate(stages["vowel"]):
         if is_vowel:
-            estimator.add_spacing(measured[index])
+            estimator.add_spacing(measured[index], hop)
         estimates.append(estimator.gamma)
     check_stage("gammaEstimate", estimates, stages["gamma"], tolerances["gammaEstimate"], name)
     t = DEFAULT_MODEL_TUNING

@@ -111,13 +111,13 @@ def test_a_frame_with_fewer_than_three_formants_keeps_the_last_three():
 
 
 def test_the_estimator_is_a_median_with_a_prior_at_one():
-    estimator = VocalTractEstimator(0.01)
+    estimator = VocalTractEstimator()
     assert estimator.gamma == 1
-    estimator.add_spacing(math.nan)
+    estimator.add_spacing(math.nan, 0.01)
     assert estimator.gamma == 1
     # 0.2 s of prior against 2 s of frames at gamma 1.25: the median sits in the bin of 1.25.
     for _ in range(200):
-        estimator.add_spacing(1.25 * REFERENCE_FORMANT_SPACING_HZ)
+        estimator.add_spacing(1.25 * REFERENCE_FORMANT_SPACING_HZ, 0.01)
     assert estimator.gamma == pytest.approx(1.25, rel=0.01)
     estimator.reset()
     assert estimator.gamma == 1
@@ -146,6 +146,12 @@ def test_the_estimate_agrees_with_typescript_on_the_eval_corpus(tmp_path):
         samples.tofile(raw)
         items.append({"path": str(raw), "sampleRate": reader.format.sample_rate, "samples": samples, "name": path.name})
     assert len(items) == 24
+    # The 16 kHz voices back to back (about 48 s): past the first second of vowels the estimate settles and
+    # measures one vowel frame per 40 ms.
+    joined = np.concatenate([item["samples"] for item in items if item["sampleRate"] == 16000])
+    raw = tmp_path / "joined.f32"
+    joined.tofile(raw)
+    items.append({"path": str(raw), "sampleRate": 16000, "samples": joined, "name": "16 kHz voices joined"})
     output = run_node(
         "const m = await import('./dist/core/index.js');"
         "const { readFileSync } = await import('node:fs');"

@@ -72,6 +72,13 @@ export const DEFAULT_MODEL_TUNING = {
   vowelGate: 0.99,
   /** … and whose jaw-band level is at least this high (0–1 over the open range): vowel nuclei. */
   vowelLevel: 0.5,
+  /**
+   * With γ automatic, every vowel frame is measured until this much vowel audio has given formants, in s;
+   * after that one frame per `gammaSettledIntervalMs` is enough for the running median (and costs a quarter).
+   */
+  gammaSettleSeconds: 1,
+  /** Interval between measured vowel frames once the estimate has settled, in ms of audio. */
+  gammaSettledIntervalMs: 40,
   /** With γ automatic, the band edges follow the estimate once it has moved this far from them. */
   gammaStep: 0.01,
 } as const;
@@ -123,6 +130,8 @@ export class DefaultModel {
   private hopSeconds: number;
   private gamma = 1;
   private autoGamma = false;
+  private measuredSeconds = 0;
+  private sinceMeasured = 0;
   private readonly formantSpacing: FormantSpacing;
   private readonly vocalTract: VocalTractEstimator;
   private trimDb = 0;
@@ -163,7 +172,7 @@ export class DefaultModel {
     this.processed = new Float64Array(this.fftSize >> 1);
     this.energies = new Float64Array(6);
     this.formantSpacing = new FormantSpacing(sampleRate / this.fftSize, this.fftSize >> 1);
-    this.vocalTract = new VocalTractEstimator(hopSeconds);
+    this.vocalTract = new VocalTractEstimator();
     this.update(options, sampleRate, hopSeconds);
   }
 
@@ -184,7 +193,6 @@ export class DefaultModel {
     const attackS = releaseS * DEFAULT_MODEL_TUNING.attackRatio;
     this.releaseRate = releaseS > 0 ? 1 - Math.exp(-hopSeconds / releaseS) : 1;
     this.attackRate = attackS > 0 ? 1 - Math.exp(-hopSeconds / attackS) : 1;
-    this.vocalTract.retime(hopSeconds);
     this.autoGamma = options.vocalTract === 'auto';
     this.setGamma(options.vocalTract === 'auto' ? this.vocalTract.gamma : options.vocalTract);
   }
@@ -209,6 +217,8 @@ export class DefaultModel {
 
   /** Forgets floors, peaks, smoothing and the voice's estimated γ. */
   reset(): void {
+    this.measuredSeconds = 0;
+    this.sinceMeasured = 0;
     this.vocalTract.reset();
     if (this.autoGamma) this.setGamma(this.vocalTract.gamma);
     this.primed = false;
@@ -290,8 +300,17 @@ export class DefaultModel {
     const voicedVowel = t.kissLevelGain > 0 ? clamp01(openLevel * t.kissLevelGain) : 1;
     const kissTarget = clamp01((rounding - t.roundStartDb) / t.roundSpanDb) * gate * voicedVowel;
 
-    if (this.autoGamma && gate >= t.vowelGate && openLevel >= t.vowelLevel) {
-      this.vocalTract.addSpacing(this.formantSpacing.measure(power));
+    this.sinceMeasured += dt;
+    const settled = this.measuredSeconds >= t.gammaSettleSeconds;
+    const interval = t.gammaSettledIntervalMs / 1000;
+    // The margin keeps a hop that divides the interval from slipping to the next frame by rounding.
+    const due = !settled || this.sinceMeasured >= interval - 1e-9;
+    if (this.autoGamma && due && gate >= t.vowelGate && openLevel >= t.vowelLevel) {
+      this.sinceMeasured = 0;
+      const spacing = this.formantSpacing.measure(power);
+      if (Number.isFinite(spacing)) this.measuredSeconds += dt;
+      // Once settled, one measured frame stands for the whole interval, so the median weighs the voice as before.
+      this.vocalTract.addSpacing(spacing, settled ? Math.max(dt, interval) : dt);
       const estimate = this.vocalTract.gamma;
       // The new bands apply from the next frame on; small steps are not worth moving the bin edges for.
       if (Math.abs(estimate - this.gamma) >= t.gammaStep) this.setGamma(estimate);

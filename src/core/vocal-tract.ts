@@ -33,9 +33,9 @@ export const VOCAL_TRACT_ESTIMATION = {
   gammaRange: [0.625, 1.6],
   /** Resolution of the running median, in bins over ln γ across `gammaRange`. */
   histogramBins: 96,
-  /** Memory of the running median, in s of accepted vowel frames (older frames fade with this time constant). */
+  /** Memory of the running median, in s of measured vowel audio (older frames fade with this time constant). */
   memorySeconds: 20,
-  /** Weight of the prior around γ = 1 at the start, in s of accepted vowel frames: the voice soon outweighs it. */
+  /** Weight of the prior around γ = 1 at the start, in s of measured vowel audio: the voice soon outweighs it. */
   priorSeconds: 0.2,
   /** Spread of the prior, as the standard deviation of ln γ (a bell, so the median leaves 1 gradually). */
   priorSpread: 0.1,
@@ -204,46 +204,31 @@ export class FormantSpacing {
  */
 export class VocalTractEstimator {
   private readonly weights: Float64Array;
-  private decay = 1;
-  private priorWeight = 1;
   private readonly logMin: number;
   private readonly logStep: number;
   private total = 0;
   private current = 1;
 
-  /** @param frameSeconds - Audio time between the frames that may be added, in s. */
-  constructor(frameSeconds: number) {
+  /** Starts at the prior (γ = 1). Weights are seconds of vowel audio. */
+  constructor() {
     const e = VOCAL_TRACT_ESTIMATION;
     this.weights = new Float64Array(e.histogramBins);
-    this.retime(frameSeconds);
     this.logMin = Math.log(e.gammaRange[0]);
     this.logStep = (Math.log(e.gammaRange[1]) - this.logMin) / e.histogramBins;
     this.reset();
   }
 
-  /**
-   * Sets the audio time between frames (the memory and the prior stay the same in seconds).
-   *
-   * @param frameSeconds - Audio time between the frames that may be added, in s.
-   */
-  retime(frameSeconds: number): void {
-    const e = VOCAL_TRACT_ESTIMATION;
-    this.decay = Math.exp(-frameSeconds / e.memorySeconds);
-    this.priorWeight = e.priorSeconds / frameSeconds;
-  }
-
   /** Forgets every frame and returns to the prior (γ = 1). */
   reset(): void {
-    const spread = VOCAL_TRACT_ESTIMATION.priorSpread;
+    const { priorSpread, priorSeconds } = VOCAL_TRACT_ESTIMATION;
     let sum = 0;
     for (let i = 0; i < this.weights.length; i++) {
       const logGamma = this.logMin + (i + 0.5) * this.logStep;
-      this.weights[i] = Math.exp(-0.5 * (logGamma / spread) ** 2);
+      this.weights[i] = Math.exp(-0.5 * (logGamma / priorSpread) ** 2);
       sum += this.weights[i] as number;
     }
-    for (let i = 0; i < this.weights.length; i++)
-      this.weights[i] = ((this.weights[i] as number) * this.priorWeight) / sum;
-    this.total = this.priorWeight;
+    for (let i = 0; i < this.weights.length; i++) this.weights[i] = ((this.weights[i] as number) * priorSeconds) / sum;
+    this.total = priorSeconds;
     this.current = 1;
   }
 
@@ -256,13 +241,16 @@ export class VocalTractEstimator {
    * Adds one vowel frame's formant spacing and updates the estimate.
    *
    * @param spacingHz - ΔF of the frame in Hz; a non-finite value is ignored.
+   * @param seconds - Vowel audio the frame stands for, in s (its hop, or more when only some frames are
+   *   measured): its weight, and how far everything before it fades (with the memory time constant).
    */
-  addSpacing(spacingHz: number): void {
-    if (!Number.isFinite(spacingHz) || spacingHz <= 0) return;
+  addSpacing(spacingHz: number, seconds: number): void {
+    if (!Number.isFinite(spacingHz) || spacingHz <= 0 || !(seconds > 0)) return;
+    const decay = Math.exp(-seconds / VOCAL_TRACT_ESTIMATION.memorySeconds);
     const weights = this.weights;
-    for (let i = 0; i < weights.length; i++) weights[i] = (weights[i] as number) * this.decay;
-    this.total *= this.decay;
-    this.add(spacingHz / REFERENCE_FORMANT_SPACING_HZ, 1);
+    for (let i = 0; i < weights.length; i++) weights[i] = (weights[i] as number) * decay;
+    this.total *= decay;
+    this.add(spacingHz / REFERENCE_FORMANT_SPACING_HZ, seconds);
     this.current = this.median();
   }
 

@@ -138,7 +138,7 @@ describe('test vectors', () => {
     const power = new Float64Array(model.fftSize >> 1);
     const spacing = new FormantSpacing(sampleRate / model.fftSize, model.fftSize >> 1);
     expect(spacing.topBin).toBe(expected.topBin);
-    const estimator = new VocalTractEstimator(hop);
+    const estimator = new VocalTractEstimator();
     const t = DEFAULT_MODEL_TUNING;
     const stages = expected.frames as {
       formantSpacing: (number | null)[];
@@ -175,7 +175,8 @@ describe('test vectors', () => {
       const openLevel = clamp01(((energies[1] as number) + t.openRangeDb) / t.openRangeDb);
       const vowel = (energies[4] as number) >= t.vowelGate && openLevel >= t.vowelLevel;
       expect(vowel, `vowel@${i}`).toBe(stages.vowel[i]);
-      if (vowel) estimator.addSpacing(dF);
+      // The inputs are too short for the settled regime (generate.mjs checks it): every vowel frame counts.
+      if (vowel) estimator.addSpacing(dF, hop);
       expectClose([estimator.gamma], [stages.gamma[i] as number], tolerances['gammaEstimate'] as number, `gamma@${i}`);
     });
   });

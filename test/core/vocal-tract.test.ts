@@ -1,4 +1,4 @@
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
 import {
   analyzeBuffer,
   DEFAULT_MODEL_TUNING,
@@ -116,22 +116,22 @@ describe('VocalTractEstimator', () => {
   };
 
   it('starts at exactly γ = 1 and ignores non-finite spacings', () => {
-    const estimator = new VocalTractEstimator(hop);
+    const estimator = new VocalTractEstimator();
     expect(estimator.gamma).toBe(1);
-    estimator.addSpacing(Number.NaN);
-    estimator.addSpacing(Number.POSITIVE_INFINITY);
-    estimator.addSpacing(-5);
+    estimator.addSpacing(Number.NaN, hop);
+    estimator.addSpacing(Number.POSITIVE_INFINITY, hop);
+    estimator.addSpacing(-5, hop);
     expect(estimator.gamma).toBe(1);
   });
 
   it('converges within a second of vowels despite 30 % misread frames, and then holds still', () => {
-    const estimator = new VocalTractEstimator(hop);
+    const estimator = new VocalTractEstimator();
     const target = 1.3;
     const history: number[] = [];
     for (let i = 0; i < 400; i++) {
       const misread = random() < 0.3;
       const gamma = misread ? 0.7 + random() * 0.9 : target * (1 + 0.16 * (random() - 0.5));
-      estimator.addSpacing(gamma * REFERENCE_FORMANT_SPACING_HZ);
+      estimator.addSpacing(gamma * REFERENCE_FORMANT_SPACING_HZ, hop);
       history.push(estimator.gamma);
     }
     expect(Math.abs((history[99] as number) / target - 1)).toBeLessThan(0.06);
@@ -141,19 +141,19 @@ describe('VocalTractEstimator', () => {
   });
 
   it('follows a new speaker within its memory, and forgets everything on reset', () => {
-    const estimator = new VocalTractEstimator(hop);
-    for (let i = 0; i < 500; i++) estimator.addSpacing(1.2 * REFERENCE_FORMANT_SPACING_HZ);
+    const estimator = new VocalTractEstimator();
+    for (let i = 0; i < 500; i++) estimator.addSpacing(1.2 * REFERENCE_FORMANT_SPACING_HZ, hop);
     expect(estimator.gamma).toBeCloseTo(1.2, 1);
     const framesOfMemory = VOCAL_TRACT_ESTIMATION.memorySeconds / hop;
-    for (let i = 0; i < framesOfMemory; i++) estimator.addSpacing(0.9 * REFERENCE_FORMANT_SPACING_HZ);
+    for (let i = 0; i < framesOfMemory; i++) estimator.addSpacing(0.9 * REFERENCE_FORMANT_SPACING_HZ, hop);
     expect(estimator.gamma).toBeCloseTo(0.9, 1);
     estimator.reset();
     expect(estimator.gamma).toBe(1);
   });
 
   it('stays inside its range for voices beyond it', () => {
-    const estimator = new VocalTractEstimator(hop);
-    for (let i = 0; i < 300; i++) estimator.addSpacing(5 * REFERENCE_FORMANT_SPACING_HZ);
+    const estimator = new VocalTractEstimator();
+    for (let i = 0; i < 300; i++) estimator.addSpacing(5 * REFERENCE_FORMANT_SPACING_HZ, hop);
     expect(estimator.gamma).toBeLessThanOrEqual(VOCAL_TRACT_ESTIMATION.gammaRange[1]);
     expect(estimator.gamma).toBeGreaterThan(1.5);
   });
@@ -211,6 +211,28 @@ describe('automatic γ in the default model', () => {
     engine.reset();
     engine.push(new Float32Array(441), onFrame);
     expect(gamma).toBe(1);
+  });
+
+  it('once a second of vowels has given formants, measures one vowel frame per 40 ms and holds the same estimate', () => {
+    const long = new Float32Array(speech.samples.length * 5);
+    for (let i = 0; i < 5; i++) long.set(speech.samples, i * speech.samples.length);
+    const tuning = DEFAULT_MODEL_TUNING as unknown as Record<string, number>;
+    const run = (intervalMs: number) => {
+      const saved = tuning['gammaSettledIntervalMs'] as number;
+      tuning['gammaSettledIntervalMs'] = intervalMs;
+      const measure = vi.spyOn(FormantSpacing.prototype, 'measure');
+      try {
+        const frames = analyzeBuffer(long, speech.sampleRate, { preset: 'default', includeEnergies: true });
+        return { calls: measure.mock.calls.length, gamma: frames[frames.length - 1]?.energies?.[5] as number };
+      } finally {
+        measure.mockRestore();
+        tuning['gammaSettledIntervalMs'] = saved;
+      }
+    };
+    const everyFrame = run(10);
+    const settled = run(DEFAULT_MODEL_TUNING.gammaSettledIntervalMs);
+    expect(settled.calls).toBeLessThan(everyFrame.calls * 0.45);
+    expect(Math.abs(settled.gamma - everyFrame.gamma)).toBeLessThan(0.03);
   });
 
   it('refuses auto for the paper presets with a prefixed message', () => {
