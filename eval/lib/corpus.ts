@@ -1,5 +1,6 @@
 import { readFileSync, existsSync } from 'node:fs';
 import { join } from 'node:path';
+import { decodeWavBuffer, WavFormatError } from '../../src/cli/wav-parser.js';
 import {
   VISEME_CLASSES,
   type LabelledItem,
@@ -91,45 +92,15 @@ export function parseLab(text: string, where: string): PhoneInterval[] {
   return intervals;
 }
 
-/** Decodes a mono (or mixed-to-mono) 16-bit PCM or 32-bit float WAV. */
+/** Decodes a WAV (any format the CLI reads), mixed to mono, with the CLI's own parser. */
 export function decodeWav(bytes: Uint8Array, where: string): { sampleRate: number; samples: Float32Array } {
-  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-  const tag = (at: number) => String.fromCharCode(...bytes.subarray(at, at + 4));
-  if (bytes.length < 12 || tag(0) !== 'RIFF' || tag(8) !== 'WAVE') throw new EvalError(`${where}: not a WAV file`);
-  let offset = 12;
-  let channels = 0;
-  let sampleRate = 0;
-  let bits = 0;
-  let format = 0;
-  while (offset + 8 <= bytes.length) {
-    const id = tag(offset);
-    const size = view.getUint32(offset + 4, true);
-    const body = offset + 8;
-    if (id === 'fmt ') {
-      format = view.getUint16(body, true);
-      channels = view.getUint16(body + 2, true);
-      sampleRate = view.getUint32(body + 4, true);
-      bits = view.getUint16(body + 14, true);
-    } else if (id === 'data') {
-      const pcm16 = format === 1 && bits === 16;
-      const float32 = format === 3 && bits === 32;
-      if (!channels || (!pcm16 && !float32)) throw new EvalError(`${where}: only 16-bit PCM or 32-bit float WAV`);
-      const stride = (bits / 8) * channels;
-      const frames = Math.floor(Math.min(size, bytes.length - body) / stride);
-      const samples = new Float32Array(frames);
-      for (let i = 0; i < frames; i++) {
-        let sum = 0;
-        for (let c = 0; c < channels; c++) {
-          const at = body + i * stride + (c * bits) / 8;
-          sum += float32 ? view.getFloat32(at, true) : view.getInt16(at, true) / 32768;
-        }
-        samples[i] = sum / channels;
-      }
-      return { sampleRate, samples };
-    }
-    offset = body + size + (size & 1);
+  try {
+    const { format, samples } = decodeWavBuffer(bytes);
+    return { sampleRate: format.sampleRate, samples };
+  } catch (error) {
+    if (error instanceof WavFormatError) throw new EvalError(`${where}: ${error.message}`);
+    throw error;
   }
-  throw new EvalError(`${where}: no data chunk`);
 }
 
 /** Encodes mono samples as a 16-bit PCM WAV (clipped to ±1). */

@@ -29,6 +29,7 @@ export {
 } from './decode.js';
 export {
   WavParser,
+  decodeWavBuffer,
   WavFormatError,
   parseFmtChunk,
   MAX_FMT_CHUNK_BYTES,

@@ -411,3 +411,25 @@ function mixFrame(bytes: Uint8Array, at: number, fmt: Omit<WavFormat, 'dataBytes
   for (let c = 0; c < channels; c++) sum += readChannel(bytes, at + c * step, fmt);
   return sum / channels;
 }
+
+/**
+ * Decodes a whole WAV file held in memory, mixed to mono, with the same parser and checks as the streaming
+ * path (for tools and tests that have the bytes already; the command itself streams).
+ *
+ * @param bytes - The complete file.
+ * @returns The format and every mono sample (full scale ±1).
+ * @throws {@link WavFormatError} when the bytes are not a complete, supported WAV.
+ */
+export function decodeWavBuffer(bytes: Uint8Array): { format: WavFormat; samples: Float32Array } {
+  const parser = new WavParser();
+  const blocks: Float32Array[] = [];
+  parser.push(bytes, (mono) => void blocks.push(mono.slice()));
+  parser.end();
+  const samples = new Float32Array(parser.framesDecoded);
+  let at = 0;
+  for (const block of blocks) {
+    samples.set(block, at);
+    at += block.length;
+  }
+  return { format: parser.format as WavFormat, samples };
+}

@@ -13,7 +13,7 @@ const speech = readWav(new URL('../fixtures/speech-48000.wav', import.meta.url))
 const pad = new Float32Array(SILENCE_SECONDS * speech.sampleRate);
 const padded = new Float32Array(pad.length * 2 + speech.samples.length);
 padded.set(speech.samples, pad.length);
-const wav = encodeWav16(padded, speech.sampleRate);
+const wav = Buffer.from(encodeWav16(padded, speech.sampleRate));
 const directory = mkdtempSync(join(tmpdir(), 'lipsync-web-'));
 const wavPath = join(directory, 'speech-padded-48000.wav');
 writeFileSync(wavPath, wav);
