@@ -39,7 +39,7 @@ export interface AnalyzeCommand {
   readonly extendedShapes: string;
   /** `--frame-rate`: output frames per second in Hz; default 60. */
   readonly frameRate: number;
-  /** `--jobs`: worker threads; default the number of cores. */
+  /** `--jobs`: threads for a batch (this one and jobs − 1 workers); default the number of cores. */
   readonly jobs: number;
   /** `--machine-readable`: JSON-lines progress on stderr. */
   readonly machineReadable: boolean;
@@ -80,7 +80,7 @@ Analysis (defaults come from the preset)
                           (${DEFAULT_PRESET} ${defaults.vocalTract}; paper presets 1, or 0.8 for male voices)
 
 Batch
-  -j, --jobs N            worker threads, ≥ 1 (default ${defaultJobs}, the number of cores)
+  -j, --jobs N            threads, ≥ 1: this one and N − 1 workers (default ${defaultJobs}, the number of cores)
       --machine-readable  JSON-lines progress and results on stderr
   -q, --quiet             no progress, only error lines
   -h, --help              this text

@@ -13,8 +13,9 @@ export interface BatchSummary {
 }
 
 /**
- * Runs the jobs on `threads` worker threads (in this thread when one suffices), reporting as they go.
- * Each worker takes the next job when it finishes one, so long and short files balance out.
+ * Runs the jobs on `threads` threads: this one and `threads − 1` worker threads, reporting as they go.
+ * Each thread takes the next job when it finishes one, so long and short files balance out; this thread
+ * working too saves one worker's start-up, which is most of the time of a batch of short files.
  *
  * @param jobs - The jobs; a job with a `null` output writes to `stdout` (only ever the single job of a run).
  * @param settings - Analysis and format settings.
@@ -50,7 +51,16 @@ export async function runBatch(
   let next = 0;
   let running = 0;
   const workers = new Set<Worker>();
-  await new Promise<void>((resolve) => {
+  const thisThread = (async () => {
+    while (next < jobs.length) {
+      const index = next++;
+      record(
+        index,
+        await runJob(jobs[index] as Job, settings, stdout, (fraction) => reporter.progress(index, fraction)),
+      );
+    }
+  })();
+  const workerThreads = new Promise<void>((resolve) => {
     const settle = (): void => {
       if (running === 0 && next >= jobs.length) resolve();
     };
@@ -94,8 +104,9 @@ export async function runBatch(
       });
       dispatch(worker, slot);
     };
-    for (let i = 0; i < count; i++) spawn();
+    for (let i = 1; i < count; i++) spawn();
   });
+  await Promise.all([thisThread, workerThreads]);
   await Promise.all([...workers].map((worker) => worker.terminate()));
   return { succeeded, failed };
 }
