@@ -180,11 +180,7 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
       sensitivity: 'sensitivity',
     };
     const message = (error as Error).message.replace(/^lipsync-live: /, '');
-    throw new UsageError(
-      message.replace(/^(\w+)( 'auto')?/, (whole, name: string) =>
-        flag[name] ? whole.replace(name, `--${flag[name]}`) : whole,
-      ),
-    );
+    throw new UsageError(message.replace(/^(\w+)/, (name) => (flag[name] ? `--${flag[name]}` : name)));
   }
   return {
     command: 'analyze',

@@ -26,7 +26,7 @@ export {
   type LipSyncOptions,
   type ResolvedOptions,
 } from './options.js';
-export { PaperModel } from './paper-model.js';
+export { PaperModel, paperBandBins } from './paper-model.js';
 export { DefaultModel, DEFAULT_MODEL_TUNING } from './default-model.js';
 export {
   FormantSpacing,

@@ -2,6 +2,22 @@ import { SpectrumAnalyser } from './analyser.js';
 import { applySensitivity, bandBins, bandEnergies } from './bands.js';
 import { paperRules, type LipWeights } from './rules.js';
 import type { ResolvedOptions } from './options.js';
+import { LipSyncError } from './errors.js';
+
+/**
+ * The paper model's band bins for resolved options (band edges × γ at this sample rate), for every path that
+ * runs the paper's bands: the engine's model and the web node's AnalyserNode backend.
+ *
+ * @param options - Resolved options of a paper-model preset (γ a number).
+ * @param sampleRate - Sample rate in Hz.
+ * @param out - Output, one bin index per edge; allocated if omitted.
+ * @returns The bin indices, as {@link bandBins}.
+ * @throws {@link LipSyncError} for γ `'auto'`, which only the default model estimates.
+ */
+export function paperBandBins(options: ResolvedOptions, sampleRate: number, out?: Int32Array): Int32Array {
+  if (options.vocalTract === 'auto') throw new LipSyncError("vocalTract 'auto' needs the default model");
+  return bandBins(options.bandEdges, options.vocalTract, options.fftSize, sampleRate, out);
+}
 
 /**
  * One analysis frame of Llorach et al. (2016): spectrum (eqs. 1–2) → sensitivity (3) →
@@ -55,9 +71,7 @@ export class PaperModel {
   }
 
   private configure(options: ResolvedOptions, sampleRate: number): void {
-    // resolveOptions lets 'auto' through for the default model only.
-    const gamma = options.vocalTract === 'auto' ? 1 : options.vocalTract;
-    bandBins(options.bandEdges, gamma, options.fftSize, sampleRate, this.bins);
+    paperBandBins(options, sampleRate, this.bins);
     // Without a spectrum to show, only the bins the bands read need the logarithm.
     this.decibelBins = options.includeSpectrum
       ? this.analyser.frequencyBinCount

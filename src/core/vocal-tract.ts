@@ -68,7 +68,7 @@ export class FormantSpacing {
   private readonly weighted: Float64Array;
   private readonly predictor: Float64Array;
   private readonly previous: Float64Array;
-  private readonly envelope: Float64Array;
+  private readonly gains: Float64Array;
 
   /**
    * @param binHz - Spacing of the spectrum's bins in Hz (sample rate / transform length).
@@ -100,7 +100,7 @@ export class FormantSpacing {
     this.weighted = new Float64Array(top + 1);
     this.predictor = new Float64Array(order + 1);
     this.previous = new Float64Array(order + 1);
-    this.envelope = new Float64Array(points + 1);
+    this.gains = new Float64Array(points + 1);
   }
 
   /** |A|² at envelope point `j` from c0 and the doubled lag products of the predictor. */
@@ -154,7 +154,7 @@ export class FormantSpacing {
       if (!(error > 0)) return Number.NaN;
     }
     const points = e.envelopePoints;
-    const gain = this.envelope;
+    const gain = this.gains;
     // |A(e^iω)|² = c0 + 2·Σ c_m·cos(mω) with c_m = Σ a_i·a_(i+m): one cosine sum per point instead of a
     // complex one. Evaluated point by point only as far as the scan needs (F3 is usually well below the top).
     const twice = this.twiceLagProducts;

@@ -1,5 +1,6 @@
 import { LipSyncEngine } from '../core/engine.js';
-import { applySensitivity, bandBins, bandEnergies } from '../core/bands.js';
+import { applySensitivity, bandEnergies } from '../core/bands.js';
+import { paperBandBins } from '../core/paper-model.js';
 import { paperRules, type LipWeights } from '../core/rules.js';
 import { assertSampleRate, resolveOptions, type LipSyncOptions, type ResolvedOptions } from '../core/options.js';
 import { LipSyncError } from '../core/errors.js';
@@ -534,9 +535,7 @@ export class LipSyncNode {
       this.energies = new Float64Array(options.bandEdges.length - 1);
       this.bins = new Int32Array(options.bandEdges.length);
     }
-    // resolveOptions lets 'auto' through for the default model only, and this path runs the paper model.
-    const gamma = options.vocalTract === 'auto' ? 1 : options.vocalTract;
-    bandBins(options.bandEdges, gamma, options.fftSize, this.context.sampleRate, this.bins as Int32Array);
+    paperBandBins(options, this.context.sampleRate, this.bins as Int32Array);
   }
 
   private stopAnalyser(): void {

@@ -3,7 +3,7 @@ import { describe, expect, it } from 'vitest';
 import {
   analyzeBuffer,
   applySensitivity,
-  bandBins,
+  paperBandBins,
   bandEnergies,
   blackmanWindow,
   clamp01,
@@ -78,7 +78,7 @@ describe('test vectors', () => {
       }
       return;
     }
-    const bins = bandBins(options.bandEdges, options.vocalTract as number, options.fftSize, input.sampleRate);
+    const bins = paperBandBins(options, input.sampleRate);
     expect([...bins]).toEqual(expected.bandBins);
 
     const analyser = new SpectrumAnalyser(options.fftSize, options.smoothing);
