@@ -1,6 +1,7 @@
 import { describe, expect, it, vi } from 'vitest';
 import {
   analyzeBuffer,
+  paperBandBins,
   DEFAULT_MODEL_TUNING,
   FormantSpacing,
   LipSyncEngine,
@@ -233,6 +234,13 @@ describe('automatic γ in the default model', () => {
     const settled = run(DEFAULT_MODEL_TUNING.gammaSettledIntervalMs);
     expect(settled.calls).toBeLessThan(everyFrame.calls * 0.45);
     expect(Math.abs(settled.gamma - everyFrame.gamma)).toBeLessThan(0.03);
+  });
+
+  it("gives the paper's band bins a number only: paperBandBins refuses γ 'auto' with a prefixed message", () => {
+    const paper = resolveOptions({ preset: 'paper-male' });
+    expect([...paperBandBins(paper, 44100)]).toEqual([0, 9, 13, 56, 111]);
+    const auto = resolveOptions({ preset: 'default' });
+    expect(() => paperBandBins(auto, 44100)).toThrow(/^lipsync-live: vocalTract 'auto' needs the default model$/);
   });
 
   it('refuses auto for the paper presets with a prefixed message', () => {
