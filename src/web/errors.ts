@@ -11,7 +11,9 @@ import { LipSyncError } from '../core/errors.js';
  * - `context-suspended`: the AudioContext is suspended, usually by the autoplay policy until a user gesture.
  * - `context-closed`: the AudioContext was closed; the node cannot run any more.
  * - `worklet-unavailable`: AudioWorklet is missing or its module failed to load; the node runs the `analyser` backend instead.
- * - `silent-input`: the input has been exactly zero for a while, typically a cross-origin media element without CORS.
+ * - `silent-input`: a source that should be sounding (a microphone, a playing media element) has delivered exact zeros
+ *   for `silenceTimeout` seconds: a muted microphone, or a cross-origin media element without CORS. Never reported
+ *   before a source is attached; the `cleared` event says when it no longer holds.
  * - `not-supported`: the browser lacks an API this call needs.
  * - `load-failed`: fetching or decoding audio failed.
  */

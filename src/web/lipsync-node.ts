@@ -5,7 +5,7 @@ import { paperRules, type LipWeights } from '../core/rules.js';
 import { assertSampleRate, resolveOptions, type LipSyncOptions, type ResolvedOptions } from '../core/options.js';
 import { LipSyncError } from '../core/errors.js';
 import { DEFAULT_PRESET, PRESETS } from '../core/presets.js';
-import { LipSyncWebError } from './errors.js';
+import { LipSyncWebError, type WebErrorCode } from './errors.js';
 import { TypedEmitter, type Unsubscribe } from './events.js';
 import { describeAutoplay, isOfflineContext } from './autoplay.js';
 import { loadLipSyncWorklet } from './worklet-loader.js';
@@ -60,6 +60,11 @@ export interface LipSyncEvents {
   state: LipSyncState;
   /** Something the user should know: see {@link LipSyncWebError} codes. */
   error: LipSyncWebError;
+  /**
+   * The last error no longer holds (the input is no longer silent, the context runs again, a source was attached
+   * after every source had ended); the value is that error. {@link LipSyncNode.lastError} is then null.
+   */
+  cleared: LipSyncWebError;
 }
 
 /** Options of {@link createLipSync}: the engine options plus the browser-side ones. */
@@ -154,6 +159,8 @@ export class LipSyncNode {
   private disposedAck: Promise<void> = Promise.resolve();
   private resolveDisposed: (() => void) | null = null;
   private endedSources = false;
+  private readonly pendingErrors: { error: LipSyncWebError; warnIfUnheard: boolean }[] = [];
+  private pendingTimer: ReturnType<typeof setTimeout> | null = null;
 
   /** @internal Use {@link createLipSync}. */
   constructor(context: BaseAudioContext, options: CreateLipSyncOptions, fallback: LipSyncWebError | null) {
@@ -174,7 +181,8 @@ export class LipSyncNode {
           );
         }
         core.preset = 'paper';
-        if (fallbackReason && options.preset !== undefined) {
+        if (fallbackReason) {
+          // Always said, also when the preset was the default one: the weaker model must never be a silent change.
           fallbackReason = new LipSyncWebError(
             `${fallbackReason.message.replace(/^lipsync-live: /, '')} with the paper preset instead of "${preset}"`,
             'worklet-unavailable',
@@ -197,8 +205,10 @@ export class LipSyncNode {
     else this.startAnalyser();
     context.addEventListener('statechange', this.onContextState);
     this.currentState = this.deriveState();
-    if (fallbackReason) this.report(fallbackReason);
-    if (this.currentState === 'suspended' && !isOfflineContext(context)) this.report(this.suspendedError());
+    // Errors known at creation are emitted on the next task: `await createLipSync()` resolves first, so listeners
+    // attached right after it (the README's pattern) hear them. `lastError` holds them at once.
+    if (this.currentState === 'suspended' && !isOfflineContext(context)) this.reportSoon(this.suspendedError(), false);
+    if (fallbackReason) this.reportSoon(fallbackReason, true);
     this.scheduleAnimation();
   }
 
@@ -319,6 +329,9 @@ export class LipSyncNode {
     this.context.removeEventListener('statechange', this.onContextState);
     if (this.animationHandle) cancelAnimationFrame(this.animationHandle);
     this.animationHandle = 0;
+    if (this.pendingTimer !== null) clearTimeout(this.pendingTimer);
+    this.pendingTimer = null;
+    this.pendingErrors.length = 0;
     this.input.disconnect();
     this.stopWorklet();
     this.stopAnalyser();
@@ -334,6 +347,7 @@ export class LipSyncNode {
   attachSource(source: AttachedSource): () => void {
     this.assertLive();
     this.sources.add(source);
+    this.watchSilenceAfresh();
     if (this.endedSources) {
       this.endedSources = false;
       if (this.worklet) this.post({ type: 'resume' });
@@ -343,6 +357,13 @@ export class LipSyncNode {
     return () => {
       this.sources.delete(source);
     };
+  }
+
+  /** Silence is judged from now on: zeros from before a source was attached say nothing about it. */
+  private watchSilenceAfresh(): void {
+    this.post({ type: 'watch-silence' });
+    this.zeroSince = -1;
+    if (this.silentReported) this.onSilence(false);
   }
 
   private assertLive(): void {
@@ -589,31 +610,37 @@ export class LipSyncNode {
     if (!this.silentReported && now - this.zeroSince >= this.silenceTimeout) this.onSilence(true);
   }
 
+  /**
+   * Exact-zero input is reported only while an attached source should be sounding (a microphone, a playing media
+   * element): before any source is attached, or while a buffer or element is paused, silence is expected.
+   */
   private onSilence(silent: boolean): void {
     this.silentReported = silent;
     if (!silent) {
-      if (this.error?.code === 'silent-input') this.error = null;
+      this.clearError('silent-input');
       return;
     }
-    let explanation: string | null = null;
-    let expected = this.sources.size > 0;
     for (const source of this.sources) {
-      const described = source.describeSilence();
-      if (described !== null) {
-        explanation = described;
-        expected = false;
-        break;
+      const explanation = source.describeSilence();
+      if (explanation !== null) {
+        this.report(new LipSyncWebError(explanation, 'silent-input'));
+        return;
       }
     }
-    if (expected) return;
-    const seconds = this.silenceTimeout;
-    this.report(
-      new LipSyncWebError(
-        explanation ??
-          `the input has been exactly zero for ${seconds} s: nothing is connected, the source is muted, or it is a cross-origin media element without CORS`,
-        'silent-input',
-      ),
-    );
+  }
+
+  /** Clears the last error if it has one of `codes`, and says so with a `cleared` event. */
+  private clearError(...codes: WebErrorCode[]): void {
+    // One that no longer holds before its emission is dropped unheard.
+    const unheard: LipSyncWebError[] = [];
+    for (let i = this.pendingErrors.length - 1; i >= 0; i--) {
+      const { error } = this.pendingErrors[i] as { error: LipSyncWebError };
+      if (codes.includes(error.code)) unheard.push(...this.pendingErrors.splice(i, 1).map((item) => item.error));
+    }
+    const error = this.error;
+    if (!error || !codes.includes(error.code)) return;
+    this.error = null;
+    if (!unheard.includes(error)) this.emitter.emit('cleared', error);
   }
 
   private checkSources(): void {
@@ -675,11 +702,10 @@ export class LipSyncNode {
     const next = this.deriveState();
     if (next === this.currentState) return;
     this.setState(next);
-    if (next === 'running' && (this.error?.code === 'context-suspended' || this.error?.code === 'track-ended')) {
-      this.error = null;
-    }
+    if (next === 'running') this.clearError('context-suspended', 'track-ended');
     if (next === 'suspended' && !isOfflineContext(this.context)) this.report(this.suspendedError());
-    if (next === 'closed') {
+    // Firefox marks an OfflineAudioContext `closed` once it has rendered: a normal end, not an error.
+    if (next === 'closed' && !isOfflineContext(this.context)) {
       this.report(
         new LipSyncWebError('the AudioContext was closed; create a new node in a new context', 'context-closed'),
       );
@@ -699,6 +725,22 @@ export class LipSyncNode {
   private report(error: LipSyncWebError): void {
     this.error = error;
     this.emitter.emit('error', error);
+  }
+
+  /**
+   * {@link report} on the next task, unless it was cleared by then. With `warnIfUnheard`, an error that no
+   * listener hears is also written to the console (a fallback to the weaker model must not pass unnoticed).
+   */
+  private reportSoon(error: LipSyncWebError, warnIfUnheard: boolean): void {
+    this.error = error;
+    this.pendingErrors.push({ error, warnIfUnheard });
+    this.pendingTimer ??= setTimeout(() => {
+      this.pendingTimer = null;
+      for (const pending of this.pendingErrors.splice(0)) {
+        if (pending.warnIfUnheard && this.emitter.listenerCount('error') === 0) console.warn(pending.error.message);
+        this.emitter.emit('error', pending.error);
+      }
+    }, 0);
   }
 }
 
@@ -748,6 +790,7 @@ export async function createLipSync(
     try {
       await loadLipSyncWorklet(context, options.workletUrl);
     } catch (error) {
+      assertNotClosedMeanwhile(context);
       if (options.fallback === false || !(error instanceof LipSyncWebError)) throw error;
       fallbackReason = new LipSyncWebError(
         `${error.message.replace(/^lipsync-live: /, '')}; using the analyser backend`,
@@ -756,5 +799,16 @@ export async function createLipSync(
       );
     }
   }
+  assertNotClosedMeanwhile(context);
   return new LipSyncNode(context, options, fallbackReason);
+}
+
+/** A context closed while the module loaded (React StrictMode's first mount closes it in the effect's cleanup). */
+function assertNotClosedMeanwhile(context: BaseAudioContext): void {
+  if (context.state === 'closed' && !isOfflineContext(context)) {
+    throw new LipSyncWebError(
+      'the AudioContext was closed while the lip-sync node was being created',
+      'context-closed',
+    );
+  }
 }

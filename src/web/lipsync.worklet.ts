@@ -84,6 +84,10 @@ class LipSyncProcessor extends AudioWorkletProcessor {
           this.engine.reset();
           this.originFrame = -1;
           break;
+        case 'watch-silence':
+          this.zeroRun = 0;
+          this.reportedSilent = false;
+          break;
         case 'dispose':
           this.disposed = true;
           this.send({ type: 'disposed', quanta: this.quanta, discontinuities: this.discontinuities });

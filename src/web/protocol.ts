@@ -35,6 +35,8 @@ export type ToProcessor =
   | { type: 'reset' }
   | { type: 'pause' }
   | { type: 'resume' }
+  /** Start judging silence afresh (a source was attached): forget the zeros counted so far. */
+  | { type: 'watch-silence' }
   | { type: 'dispose' };
 
 /** Messages from the processor to the main thread. */

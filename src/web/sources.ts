@@ -438,11 +438,23 @@ export function connectMediaElement(
     elementNode.connect(tapInput);
   }
   const { leadNode, volumeNode, disconnect } = wirePlayback(node, tapInput, elementNode, options, true);
+  // Unheard (`output: false`), the element must still be pulled by the graph: Chromium does not advance an element
+  // whose MediaElementAudioSourceNode reaches no destination (currentTime stays 0, the captured stream silent).
+  let pull: GainNode | null = null;
+  if (!(options.output ?? true)) {
+    pull = context.createGain();
+    pull.gain.value = 0;
+    elementNode.connect(pull).connect(context.destination);
+  }
   let disposed = false;
   const dispose = () => {
     if (disposed) return;
     disposed = true;
     disconnect();
+    if (pull) {
+      elementNode.disconnect(pull);
+      pull.disconnect();
+    }
     captured?.removeEventListener('addtrack', attachCaptured);
     streamNode?.disconnect();
     for (const track of captured?.getTracks() ?? []) track.stop();

@@ -749,3 +749,86 @@ export async function disposeWhileSuspended(): Promise<string> {
   await context.close();
   return outcome;
 }
+
+/** Errors and `cleared` events as plain data, recorded by listeners attached the way the README attaches them. */
+interface HeardEvents {
+  errors: { code: string; message: string }[];
+  cleared: string[];
+}
+
+function listenAsReadme(node: LipSyncNode): HeardEvents {
+  const heard: HeardEvents = { errors: [], cleared: [] };
+  node.on('error', (error) => heard.errors.push({ code: error.code, message: error.message }));
+  node.on('cleared', (error) => heard.cleared.push(error.code));
+  return heard;
+}
+
+/**
+ * The README flow with a worklet that does not load: `await createLipSync()` first, `on('error')` after it.
+ * With `listen` false nobody listens, and the fallback must still reach the console.
+ */
+export async function readmeFallbackRun(listen: boolean) {
+  const context = realtimeContext();
+  await context.resume();
+  const node = await LipSync.createLipSync(context, { workletUrl: '/missing-worklet.js' });
+  const heard = listen ? listenAsReadme(node) : null;
+  await sleep(100);
+  const result = {
+    heard,
+    backend: node.backend,
+    preset: node.options.preset,
+    lastError: node.lastError ? { code: node.lastError.code, message: node.lastError.message } : null,
+  };
+  await node.dispose();
+  await context.close();
+  return result;
+}
+
+/**
+ * The README flow: a node created, nothing attached for longer than `silenceTimeout` (the user has not clicked
+ * Start yet), then a media element whose track is `leadingZeros` s of exact zeros before speech.
+ */
+export async function silenceBeforeAndAfterSourceRun(url: string) {
+  const context = realtimeContext();
+  await context.resume();
+  const node = await LipSync.createLipSync(context, { silenceTimeout: 0.5 });
+  const heard = listenAsReadme(node);
+  await sleep(1200);
+  const beforeSource = { errors: heard.errors.length, lastError: node.lastError?.code ?? null };
+  const element = document.createElement('audio');
+  element.src = url;
+  document.body.append(element);
+  LipSync.connectMediaElement(node, element, { output: false });
+  await element.play();
+  let mouthAfterCleared = 0;
+  const off = node.on('frame', (frame) => {
+    if (heard.cleared.length > 0) mouthAfterCleared = Math.max(mouthAfterCleared, frame.mouthOpen);
+  });
+  await sleep(2600);
+  off();
+  const result = {
+    beforeSource,
+    heard,
+    lastError: node.lastError?.code ?? null,
+    mouthAfterCleared,
+    elementTime: element.currentTime,
+  };
+  element.pause();
+  element.remove();
+  await node.dispose();
+  await context.close();
+  return result;
+}
+
+/** React StrictMode's first mount: the effect creates a node and its cleanup closes the context before it resolves. */
+export async function closedDuringCreateRun() {
+  const context = realtimeContext();
+  const creating = LipSync.createLipSync(context);
+  await context.close();
+  try {
+    const node = await creating;
+    return { resolved: true, code: null as string | null, state: node.state };
+  } catch (error) {
+    return { resolved: false, code: (error as LipSync.LipSyncWebError).code, state: null };
+  }
+}
