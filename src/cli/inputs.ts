@@ -76,7 +76,9 @@ export async function planJobs(
     }
   }
   const single = inputs.length === 1 && found.length === 1 && !(found[0] as { fromFolder: boolean }).fromFolder;
-  if (choice.output !== null && !(single || (found.length === 1 && failures.length === 0))) {
+  // One input named (a file, even a missing one, or a folder holding one file) may go to -o; a missing file is then
+  // reported as not found like any other, not as a usage error.
+  if (choice.output !== null && (inputs.length > 1 || found.length > 1)) {
     return { jobs: [], failures, usage: '-o/--output takes a single input file; use --out-dir for several' };
   }
   const jobs: Job[] = [];

@@ -110,6 +110,22 @@ describe('bad input: one clear line, non-zero exit, no partial output', () => {
     expectOneErrorLine(run, '/nonexistent/take.wav', /file not found/);
   });
 
+  it('an input that does not exist, with -o: not found (exit 1), not a usage error, and no output written', () => {
+    const dir = scratchDir();
+    const output = join(dir, 'out.csv');
+    const run = runCli(['analyze', join(dir, 'missing.wav'), '-o', output]);
+    expect(run.status).toBe(1);
+    expectOneErrorLine(run, join(dir, 'missing.wav'), /file not found/);
+    expect(filesUnder(dir)).toEqual([]);
+  });
+
+  it('-o with two inputs is still a usage error, even when one of them is missing', () => {
+    const dir = scratchDir();
+    const run = runCli(['analyze', speech, join(dir, 'missing.wav'), '-o', join(dir, 'out.csv')]);
+    expect(run.status).toBe(2);
+    expect(run.stderr).toMatch(/-o\/--output takes a single input file; use --out-dir for several/);
+  });
+
   it('an unwritable output path', () => {
     const dir = scratchDir();
     writeFileSync(join(dir, 'a-file'), 'I am a file, not a folder');
