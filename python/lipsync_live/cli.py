@@ -300,7 +300,9 @@ def plan_jobs(inputs: List[str], output: Optional[str], out_dir: Optional[str], 
         else:
             found.append((item, _without_extension(os.path.basename(item)), False))
     single = len(inputs) == 1 and len(found) == 1 and not found[0][2]
-    if output is not None and not (single or (len(found) == 1 and not failures)):
+    # One input named (a file, even a missing one, or a folder holding one file) may go to -o; a missing file is
+    # then reported as not found like any other, not as a usage error.
+    if output is not None and (len(inputs) > 1 or len(found) > 1):
         return [], failures, "-o/--output takes a single input file; use --out-dir for several"
     jobs = []
     owners = {}

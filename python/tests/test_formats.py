@@ -116,6 +116,12 @@ def test_usage_errors_exit_2(args, fragment):
 def test_missing_input_and_unwritable_output(tmp_path):
     completed = analyze(str(tmp_path / "missing.wav"))
     assert completed.returncode == 1 and "file not found" in completed.stderr.decode()
+    # With -o as well: still "not found" and exit 1, nothing written (it was a usage error, exit 2).
+    completed = analyze(str(tmp_path / "missing.wav"), "-o", str(tmp_path / "out.csv"))
+    assert completed.returncode == 1 and "missing.wav: file not found" in completed.stderr.decode()
+    assert not (tmp_path / "out.csv").exists()
+    completed = analyze(str(SPEECH), str(tmp_path / "missing.wav"), "-o", str(tmp_path / "out.csv"))
+    assert completed.returncode == 2 and "takes a single input file" in completed.stderr.decode()
     (tmp_path / "blocker").write_text("a file where a folder should be")
     completed = analyze(str(SPEECH), "-o", str(tmp_path / "blocker" / "out.csv"))
     assert completed.returncode == 1 and "cannot write" in completed.stderr.decode()
