@@ -10,6 +10,18 @@ export default tseslint.config(
     languageOptions: { globals: { console: 'readonly', process: 'readonly', URL: 'readonly' } },
   },
   {
+    // The examples are plain browser ESM (and JSX for React Three Fiber), as a user would write them.
+    files: ['examples/**/*.{js,jsx}'],
+    languageOptions: {
+      parserOptions: { ecmaFeatures: { jsx: true } },
+      globals: Object.fromEntries(
+        ['window', 'document', 'AudioContext', 'addEventListener', 'devicePixelRatio', 'innerWidth', 'innerHeight'].map(
+          (name) => [name, 'readonly'],
+        ),
+      ),
+    },
+  },
+  {
     files: ['src/core/**/*.ts'],
     rules: {
       'no-restricted-imports': [
@@ -46,7 +58,20 @@ export default tseslint.config(
     rules: {
       'no-restricted-imports': [
         'error',
-        { patterns: [{ group: ['node:*', '../cli/*'], message: 'src/three may import src/core and src/web only.' }] },
+        {
+          patterns: [
+            { group: ['node:*', '../web/*', '../cli/*'], message: 'src/three may import src/core (and three) only.' },
+          ],
+        },
+      ],
+    },
+  },
+  {
+    files: ['src/cli/**/*.ts'],
+    rules: {
+      'no-restricted-imports': [
+        'error',
+        { patterns: [{ group: ['../web/*', '../three/*'], message: 'src/cli may import src/core only.' }] },
       ],
     },
   },
