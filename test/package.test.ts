@@ -32,6 +32,17 @@ describe('the packed tarball', () => {
     const files = info?.files.map((f) => f.path) ?? [];
     expect(files.some((f) => f.startsWith('src/') || f.startsWith('test/'))).toBe(false);
     expect(files).toContain('dist/core/index.js');
+    // Source maps would point to src/*.ts, which is not shipped.
+    expect(files.filter((f) => f.endsWith('.map'))).toEqual([]);
+    // Nothing shipped imports a bare specifier a browser cannot resolve without a bundler: only the optional peers
+    // (three, for lipsync-live/three) and, in the Node-only CLI, Node built-ins and its decoders.
+    const bare = new Set<string>();
+    for (const file of files.filter((f) => f.endsWith('.js') && !f.startsWith('dist/cli/'))) {
+      const code = readFileSync(join(root, file), 'utf8');
+      for (const match of code.matchAll(/(?:^|[;\n])\s*(?:import|export)\b[^'"]*?from\s*['"]([^'"./][^'"]*)['"]/g))
+        bare.add(match[1] as string);
+    }
+    expect([...bare].filter((name) => name !== 'three' && !name.startsWith('three/'))).toEqual([]);
 
     writeFileSync(join(scratch, 'package.json'), JSON.stringify({ name: 'scratch', private: true, type: 'module' }));
     const peers = Object.keys(pkg.peerDependencies ?? {}).map((name) => {
@@ -75,4 +86,9 @@ describe('the packed tarball', () => {
       { cwd: scratch, encoding: 'utf8' },
     );
   }, 180_000);
+
+  it('is built by npm pack itself (prepack), so a publish never ships a stale or missing dist/', () => {
+    const scripts = (pkg as { scripts?: Record<string, string> }).scripts ?? {};
+    expect(scripts['prepack']).toBe('npm run build');
+  });
 });
