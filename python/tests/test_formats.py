@@ -166,3 +166,12 @@ def test_number_text_matches_node_on_random_values():
             assert to_fixed(value, 2) == two, value
     small = values[np.abs(values) < 1e15]
     assert fixed4_all(small) == ["0.0000" if t == "-0.0000" else t for t in (e[1] for v, e in zip(values.tolist(), expected) if abs(v) < 1e15)]
+
+
+def test_the_installed_lipsync_py_command_is_the_module():
+    command = os.path.join(os.path.dirname(sys.executable), "lipsync-py")
+    if not os.path.exists(command):
+        pytest.skip("lipsync-py is not installed next to this Python (pip install -e python)")
+    installed = subprocess.run([command, "analyze", str(SPEECH), "-f", "csv"], capture_output=True, timeout=120)
+    assert installed.returncode == 0 and installed.stderr == b""
+    assert installed.stdout == analyze(str(SPEECH), "-f", "csv").stdout
