@@ -52,3 +52,12 @@ describe('README.md', () => {
     expect(row('bandEdges')[4]).toBe(`[${PRESETS.paper.bandEdges.join(', ')}]`);
   });
 });
+
+describe('README.md live quick start', () => {
+  it('is examples/live-three/main.js verbatim (the consumer test runs that file)', () => {
+    const example = readFileSync(join(root, 'examples/live-three/main.js'), 'utf8');
+    const start = readme.indexOf('### Live quick start');
+    const block = /```js\n([\s\S]*?)```/.exec(readme.slice(start))?.[1];
+    expect(block).toBe(example);
+  });
+});
