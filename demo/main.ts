@@ -2,7 +2,7 @@
 // live web node (lipsync-live/web), which analyses it in an AudioWorklet (or, on request, through
 // the paper's AnalyserNode path); its weights drive the built-in head (or a dropped avatar) through
 // the three.js appliers.
-import { Box3, Clock, Color, PerspectiveCamera, Scene, Vector3, WebGLRenderer, type Object3D } from 'three';
+import { Box3, Color, PerspectiveCamera, Scene, Timer, Vector3, WebGLRenderer, type Object3D } from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { LipSyncError, PRESETS, PRESET_NAMES, type PresetName } from '../src/core/index.js';
 import { DEFAULT_MODEL_TUNING } from '../src/core/default-model.js';
@@ -43,6 +43,42 @@ function element<T extends HTMLElement>(id: string): T {
   return found as T;
 }
 
+// ---- State -------------------------------------------------------------------------------
+// Every variable the page's functions read is declared here, before any of them can run: the sections below
+// build the scene and the controls and attach listeners, and only the Start section at the end calls code that
+// reads this state, once everything is initialised.
+// (A `let` read before its line throws in the dev server, which runs this module as written, while the
+// production build rewrites top-level `let` to `var` and hid the fault; the lint rule below keeps the order.)
+/* eslint @typescript-eslint/no-use-before-define: ["error", { "functions": false, "classes": true, "variables": true }] */
+
+/** What is playing, so that a backend switch can reconnect it to the new node. */
+type Current =
+  | { kind: 'microphone'; source: LipSyncSource }
+  | { kind: 'buffer'; source: BufferSource; label: string; startedAt: number; offset: number };
+
+let context: AudioContext | null = null;
+let lipsync: LipSyncNode | null = null;
+let current: Current | null = null;
+let level: AnalyserNode | null = null;
+const levelSamples = new Float32Array(2048);
+let levelSum = 0;
+let levelCount = 0;
+/** Context time minus the frame's audio end time when the frame reached the page, in s (worklet backend). */
+let frameDelay = 0;
+let creating: Promise<LipSyncNode> | null = null;
+
+/** Sums of the weights over the frames since the last reset, for the browser tests' hook. */
+const totals = { kiss: 0, lipsClosed: 0, mouthOpen: 0, frames: 0, maxMouthOpen: 0 };
+/** The lowest and highest `mouthOpen` influence the head showed in rendered frames since the last reset. */
+const shown = { min: Infinity, max: -Infinity };
+
+/** The γ last shown while it is estimated, to touch the page only when it moves. */
+let shownEstimate = '';
+
+const timeline = new Float32Array(TIMELINE_POINTS * 3);
+let timelineHead = 0;
+let lastTimelineTime = -1;
+
 // ---- Scene -------------------------------------------------------------------------------
 
 const canvas = element<HTMLCanvasElement>('scene');
@@ -58,7 +94,6 @@ let model: Object3D = head.root;
 let applier: LipSyncApplier = createApplier(head.root);
 let vrmUpdate: ((delta: number) => void) | null = null;
 scene.add(head.root);
-frameHead();
 
 /** The built-in head's portrait framing, as in the Fig. 2 images, widened on narrow screens. */
 function frameHead(): void {
@@ -101,8 +136,6 @@ const sliders = {
   vocalTract: element<HTMLInputElement>('vocalTract'),
 };
 const vocalTractAuto = element<HTMLInputElement>('vocalTract-auto');
-/** The γ last shown while it is estimated, to touch the page only when it moves. */
-let shownEstimate = '';
 
 /** Whether γ is estimated: the box is ticked and the preset's model is the one that can estimate it. */
 function gammaIsAuto(): boolean {
@@ -162,8 +195,6 @@ function restrictPresets(backend: LipSyncBackend): void {
   }
 }
 
-presetSelect.value = PRESET_NAMES[0] as string;
-showPreset(presetSelect.value as PresetName);
 presetSelect.addEventListener('change', () => {
   showPreset(presetSelect.value as PresetName);
   applyOptions();
@@ -224,27 +255,6 @@ function reportError(error: unknown): void {
 }
 
 // ---- Audio -------------------------------------------------------------------------------
-
-/** What is playing, so that a backend switch can reconnect it to the new node. */
-type Current =
-  | { kind: 'microphone'; source: LipSyncSource }
-  | { kind: 'buffer'; source: BufferSource; label: string; startedAt: number; offset: number };
-
-let context: AudioContext | null = null;
-let lipsync: LipSyncNode | null = null;
-let current: Current | null = null;
-let level: AnalyserNode | null = null;
-const levelSamples = new Float32Array(2048);
-let levelSum = 0;
-let levelCount = 0;
-/** Context time minus the frame's audio end time when the frame reached the page, in s (worklet backend). */
-let frameDelay = 0;
-let creating: Promise<LipSyncNode> | null = null;
-
-/** Sums of the weights over the frames since the last reset, for the browser tests' hook. */
-const totals = { kiss: 0, lipsClosed: 0, mouthOpen: 0, frames: 0, maxMouthOpen: 0 };
-/** The lowest and highest `mouthOpen` influence the head showed in rendered frames since the last reset. */
-const shown = { min: Infinity, max: -Infinity };
 
 function onFrame(frame: WebLipSyncFrame): void {
   if (!current || !context) return;
@@ -488,9 +498,6 @@ document.addEventListener('drop', (event) => {
 
 // ---- Plots (drawn at display rate into fixed buffers: nothing allocated per frame) ------------
 
-const timeline = new Float32Array(TIMELINE_POINTS * 3);
-let timelineHead = 0;
-let lastTimelineTime = -1;
 function pushTimeline(time: number, kiss: number, lipsClosed: number, mouthOpen: number): void {
   if (time - lastTimelineTime < TIMELINE_SECONDS / TIMELINE_POINTS) return;
   lastTimelineTime = time;
@@ -573,11 +580,14 @@ function measureLevel(): void {
   levelCount++;
 }
 
-const clock = new Clock();
+// Timer, not the Clock deprecated since three r183 (which warns on the console when created).
+const timer = new Timer();
 let framesThisSecond = 0;
 let secondStart = performance.now();
-renderer.setAnimationLoop(() => {
-  const delta = clock.getDelta();
+/** One displayed frame: the weights onto the model, the render, the plots and the readouts. */
+function renderFrame(): void {
+  timer.update();
+  const delta = timer.getDelta();
   resize();
   applier.apply(lipsync?.weights ?? REST);
   if (model === head.root) {
@@ -615,7 +625,7 @@ renderer.setAnimationLoop(() => {
       levelCount = 0;
     }
   }
-});
+}
 
 function hookInfluence(name: string): number {
   const mesh = head.morphMeshes[0];
@@ -624,37 +634,44 @@ function hookInfluence(name: string): number {
 }
 
 /** A hook for the browser tests: the live weights and the head's influences. */
-Object.assign(globalThis, {
-  lipsyncDemo: {
-    weights: () => {
-      const { kiss, lipsClosed, mouthOpen } = lipsync?.weights ?? REST;
-      return { kiss, lipsClosed, mouthOpen };
-    },
-    /** The backend of the node in use, or null before the first source. */
-    backend: () => lipsync?.backend ?? null,
-    /** The code of the node's latest error, or null. */
-    lastError: () => lipsync?.lastError?.code ?? null,
-    influence: hookInfluence,
-    /** The range of the head's `mouthOpen` influence over the frames rendered since the last call. */
-    takeShown() {
-      const range = { min: shown.min, max: shown.max };
-      shown.min = Infinity;
-      shown.max = -Infinity;
-      return range;
-    },
-    rig: () => element('rig').textContent,
-    /** Mean weights over every analysis frame since the last call (audio time, not display frames). */
-    takeMeans() {
-      const frames = Math.max(1, totals.frames);
-      const means = {
-        kiss: totals.kiss / frames,
-        lipsClosed: totals.lipsClosed / frames,
-        mouthOpen: totals.mouthOpen / frames,
-        maxMouthOpen: totals.maxMouthOpen,
-        frames: totals.frames,
-      };
-      totals.kiss = totals.lipsClosed = totals.mouthOpen = totals.frames = totals.maxMouthOpen = 0;
-      return means;
-    },
+const testHook = {
+  weights: () => {
+    const { kiss, lipsClosed, mouthOpen } = lipsync?.weights ?? REST;
+    return { kiss, lipsClosed, mouthOpen };
   },
-});
+  /** The backend of the node in use, or null before the first source. */
+  backend: () => lipsync?.backend ?? null,
+  /** The code of the node's latest error, or null. */
+  lastError: () => lipsync?.lastError?.code ?? null,
+  influence: hookInfluence,
+  /** The range of the head's `mouthOpen` influence over the frames rendered since the last call. */
+  takeShown() {
+    const range = { min: shown.min, max: shown.max };
+    shown.min = Infinity;
+    shown.max = -Infinity;
+    return range;
+  },
+  rig: () => element('rig').textContent,
+  /** Mean weights over every analysis frame since the last call (audio time, not display frames). */
+  takeMeans() {
+    const frames = Math.max(1, totals.frames);
+    const means = {
+      kiss: totals.kiss / frames,
+      lipsClosed: totals.lipsClosed / frames,
+      mouthOpen: totals.mouthOpen / frames,
+      maxMouthOpen: totals.maxMouthOpen,
+      frames: totals.frames,
+    };
+    totals.kiss = totals.lipsClosed = totals.mouthOpen = totals.frames = totals.maxMouthOpen = 0;
+    return means;
+  },
+};
+
+// ---- Start ------------------------------------------------------------------------------
+
+presetSelect.value = PRESET_NAMES[0] as string;
+showPreset(presetSelect.value as PresetName);
+frameHead();
+timer.connect(document);
+Object.assign(globalThis, { lipsyncDemo: testHook });
+renderer.setAnimationLoop(renderFrame);

@@ -9,7 +9,18 @@ const repository = fileURLToPath(new URL('..', import.meta.url));
 export default defineConfig({
   root,
   base: './',
-  server: { host: '127.0.0.1', port: 5173, strictPort: false, fs: { allow: [repository] } },
+  // Its own dependency cache, so that other Vite or Vitest runs in the repository (other configs, other hashes)
+  // never re-optimise the files a running demo serves.
+  cacheDir: fileURLToPath(new URL('../.tmp/vite-demo', import.meta.url)),
+  server: {
+    host: '127.0.0.1',
+    port: 5173,
+    strictPort: false,
+    fs: { allow: [repository] },
+    // LIPSYNC_DEMO_WATCH=0: no file watching, so no reload when a file changes (test/demo.test.ts, whose page
+    // must not reload under it while other work goes on in the tree).
+    ...(process.env['LIPSYNC_DEMO_WATCH'] === '0' ? { watch: null } : {}),
+  },
   preview: { host: '127.0.0.1', port: 4173 },
   build: {
     outDir: fileURLToPath(new URL('../.tmp/demo-build', import.meta.url)),
