@@ -10,6 +10,7 @@ import {
   MeshStandardMaterial,
   type Material,
 } from 'three';
+import { IdleMotion, LID_ANGLES, setLidsClosed } from './head-idle.js';
 
 /**
  * The built-in head: a stylised human head built from the project's own code (no downloaded
@@ -683,22 +684,6 @@ function morphMeshes(part: Part): { morphed: Mesh; still: Mesh | null } {
   };
 }
 
-/** A small deterministic pseudo-random generator (mulberry32) so the idle motion repeats for a seed. */
-function seededRandom(seed: number): () => number {
-  let state = seed >>> 0;
-  return () => {
-    state = (state + 0x6d2b79f5) >>> 0;
-    let t = state;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
-
-const BLINK_SECONDS = 0.16;
-const LID_OPEN_ANGLE = -0.3;
-const LID_CLOSED_ANGLE = 1.15;
-
 /**
  * The built-in head. Add {@link LipSyncHead.root} to a scene, drive its mouth with a
  * `MorphTargetApplier` (the rig is detected as `paper`; `rig: 'arkit'` drives its ARKit aliases)
@@ -718,13 +703,7 @@ export class LipSyncHead {
   private readonly pivot: Group;
   private readonly lids: Group[] = [];
   private readonly eyes: Group[] = [];
-  private readonly random: () => number;
-  private clock = 0;
-  private nextBlink = 1.5;
-  private blinkStart = -1;
-  private nextGaze = 0.8;
-  private gazeYaw = 0;
-  private gazePitch = 0;
+  private readonly motion: IdleMotion;
   private readonly materials: Material[] = [];
 
   /** @param options - Detail, colours and idle seed; see {@link HeadOptions}. */
@@ -733,7 +712,6 @@ export class LipSyncHead {
     if (!(detail >= 0.25 && detail <= 4)) {
       throw new Error(`lipsync-live: head detail must be between 0.25 and 4, got ${String(options.detail)}`);
     }
-    this.random = seededRandom(options.seed ?? 1);
     const colours = options.colours ?? {};
     const skin = standard(colours.skin ?? '#d9a184', 0.62);
     const lips = standard(colours.lips ?? '#b4545c', 0.42);
@@ -752,6 +730,8 @@ export class LipSyncHead {
     this.pivot.name = 'headPivot';
     this.pivot.position.set(0, -0.75, -0.12);
     this.root.add(this.pivot);
+    const rig = { pivot: this.pivot, eyes: this.eyes, lids: this.lids };
+    this.motion = new IdleMotion(rig, options.seed ?? 1, (amount) => this.setEyesClosed(amount));
     const head = new Group();
     head.position.set(0, 0.75, 0.12);
     this.pivot.add(head);
@@ -880,7 +860,7 @@ export class LipSyncHead {
       ];
     });
     lid.add(staticMesh('lashes', lashes, rim.points, rim.index));
-    lid.rotation.x = LID_OPEN_ANGLE;
+    lid.rotation.x = LID_ANGLES.open;
     eye.add(lid);
     this.lids.push(lid);
     return eye;
@@ -891,8 +871,7 @@ export class LipSyncHead {
    * while {@link LipSyncHead.idle} is true.
    */
   setEyesClosed(amount: number): void {
-    const closed = Math.min(1, Math.max(0, amount));
-    for (const lid of this.lids) lid.rotation.x = LID_OPEN_ANGLE + (LID_CLOSED_ANGLE - LID_OPEN_ANGLE) * closed;
+    setLidsClosed(this.lids, amount);
   }
 
   /**
@@ -901,35 +880,7 @@ export class LipSyncHead {
    * @param deltaSeconds - Time since the previous call, in seconds (clamped to 0.1 s so a hidden tab does not jump).
    */
   update(deltaSeconds: number): void {
-    if (!this.idle) return;
-    const dt = Math.min(0.1, Math.max(0, Number.isFinite(deltaSeconds) ? deltaSeconds : 0));
-    this.clock += dt;
-    const t = this.clock;
-    if (this.blinkStart < 0 && t >= this.nextBlink) this.blinkStart = t;
-    let closed = 0;
-    if (this.blinkStart >= 0) {
-      const phase = (t - this.blinkStart) / BLINK_SECONDS;
-      closed = phase < 1 ? Math.sin(Math.PI * phase) : 0;
-      if (phase >= 1) {
-        this.blinkStart = -1;
-        this.nextBlink = t + 2 + 4 * this.random();
-      }
-    }
-    this.setEyesClosed(closed);
-    if (t >= this.nextGaze) {
-      this.gazeYaw = (this.random() - 0.5) * 0.25;
-      this.gazePitch = (this.random() - 0.5) * 0.12;
-      this.nextGaze = t + 0.8 + 2.5 * this.random();
-    }
-    for (const eye of this.eyes) {
-      eye.rotation.y += (this.gazeYaw - eye.rotation.y) * Math.min(1, dt * 25);
-      eye.rotation.x += (this.gazePitch - eye.rotation.x) * Math.min(1, dt * 25);
-    }
-    this.pivot.rotation.set(
-      0.025 * Math.sin(t * 0.7) + 0.012 * Math.sin(t * 1.9 + 1),
-      0.045 * Math.sin(t * 0.45 + 2) + 0.015 * Math.sin(t * 1.3),
-      0.018 * Math.sin(t * 0.6 + 4),
-    );
+    if (this.idle) this.motion.update(deltaSeconds);
   }
 
   /** Frees every geometry and material of the head. */
