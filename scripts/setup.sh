@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
 # One-time set-up of a fresh Debian 12 machine (run as root, or with sudo available):
-# system packages for the browser tests, the speech fixtures, the corpus builder and Blender's Python module,
+# system packages for the browser tests (Chromium, Firefox ESR, PulseAudio), the speech fixtures, the corpus builder
+# and Blender's Python module,
 # then npm ci, then a Python virtual environment in python/.venv with the twin, pytest and bpy.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 APT_PACKAGES=(
   chromium espeak-ng sox festival festvox-us-slt-hts
+  # Firefox ESR for the browser tests in a second engine, and PulseAudio for its null output sink: Firefox's
+  # realtime audio crashes without one (test/helpers/firefox.ts starts the server and loads the sink)
+  firefox-esr pulseaudio pulseaudio-utils
   python3-venv
   # shared libraries that the bpy wheel (Blender as a Python module) links against
   libgl1 libsm6 libice6 libx11-6 libxext6 libxfixes3 libxi6 libxkbcommon0 libxrender1

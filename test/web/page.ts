@@ -1,6 +1,8 @@
 /**
- * Code that runs inside the test pages: the library plus small drivers the tests call
- * through `page.evaluate(() => window.T.…)`. Bundled by the harness with esbuild.
+ * Code that runs inside the test pages: small drivers the tests call through `page.evaluate(() => window.T.…)`.
+ * Bundled by the harness with esbuild, without the library: the import of src/web below only gives the drivers
+ * src's types (so type-checking needs no build); the bundle imports `lipsync-live/web` in its place, which the
+ * page's import map resolves to the built dist/web/index.js (see `bundle(…, { shipped: true })`).
  */
 import * as LipSync from '../../src/web/index.js';
 import type { CreateLipSyncOptions, LipSyncNode, WebLipSyncFrame } from '../../src/web/index.js';
@@ -84,12 +86,14 @@ export async function renderWorkletOffline(
   sampleRate: number,
   options: CreateLipSyncOptions,
   change?: OptionChange,
-): Promise<{ frames: PlainFrame[]; backend: string; transport: string | null }> {
+): Promise<{ frames: PlainFrame[]; backend: string; transport: string | null; errors: string[] }> {
   const samples = await fetchSamples(samplesUrl);
   const context = new OfflineAudioContext(1, samples.length, sampleRate);
   const node = await LipSync.createLipSync(context, { fallback: false, ...options });
   const frames: PlainFrame[] = [];
+  const errors: string[] = [];
   node.on('frame', (frame) => frames.push(plain(frame)));
+  node.on('error', (error) => errors.push(`${error.code}: ${error.message}`));
   LipSync.playAudioBuffer(node, bufferOf(context, samples), { output: false });
   if (change) {
     void context.suspend(change.at).then(async () => {
@@ -101,7 +105,7 @@ export async function renderWorkletOffline(
   }
   await context.startRendering();
   await settle(() => frames.length);
-  const result = { frames, backend: node.backend, transport: node.transport };
+  const result = { frames, backend: node.backend, transport: node.transport, errors };
   await node.dispose();
   return result;
 }
@@ -133,11 +137,21 @@ export async function renderAnalyserOffline(
   return frames;
 }
 
-/** Collects frames from a live node for `ms` milliseconds. */
+/**
+ * Collects frames from a live node for `ms` milliseconds of audio: until its context's clock has advanced that
+ * far, or for three times as long on the wall clock. On a loaded machine the audio clock falls behind (Firefox's
+ * audio thread through a PulseAudio null sink most), and what a node delivers follows the audio, not the wall.
+ */
 export async function collect(node: LipSyncNode, ms: number): Promise<PlainFrame[]> {
   const frames: PlainFrame[] = [];
   const off = node.on('frame', (frame) => frames.push(plain(frame)));
+  const context = node.context;
+  const until = context.currentTime + ms / 1000;
+  const start = performance.now();
   await sleep(ms);
+  while (context.state === 'running' && context.currentTime < until && performance.now() - start < 3 * ms) {
+    await sleep(10);
+  }
   off();
   return frames;
 }
@@ -444,6 +458,44 @@ export async function streamEndRun(input: 'stream' | 'microphone', endBy: EndBy)
   return result;
 }
 
+/**
+ * A track that really ends: an element playing `url` to its end, captured with `captureStream()` and connected with
+ * `connectMediaStream` (the track's `ended` event is the browser's own, not a dispatched one).
+ */
+export async function capturedStreamEndRun(url: string) {
+  const context = realtimeContext();
+  await context.resume();
+  const record = recorder();
+  const node = await LipSync.createLipSync(context, { listeners: record.listeners });
+  const element = document.createElement('audio');
+  element.src = url;
+  document.body.append(element);
+  const ended = new Promise<void>((resolve) => element.addEventListener('ended', () => resolve(), { once: true }));
+  await element.play();
+  const stream = (element as HTMLMediaElement & { captureStream(): MediaStream }).captureStream();
+  // Chromium adds the captured track a moment after play() (an addtrack event); Firefox has it at once.
+  const start = performance.now();
+  while (stream.getAudioTracks().length === 0 && performance.now() - start < 3000) await sleep(10);
+  const track = LipSync.connectMediaStream(node, stream).track;
+  const frames: PlainFrame[] = [];
+  node.on('frame', (frame) => frames.push(plain(frame)));
+  await Promise.race([ended, sleep(10_000)]);
+  await sleep(500);
+  const result = {
+    elementEnded: element.ended,
+    trackState: track.readyState,
+    maxMouthOpen: Math.max(0, ...frames.map((frame) => frame.mouthOpen)),
+    errors: record.errors,
+    states: record.states,
+    state: node.state,
+    weights: { ...node.weights },
+  };
+  element.remove();
+  await node.dispose();
+  await context.close();
+  return result;
+}
+
 /** A vowel through the application's own AnalyserNode, connected as a source. */
 export async function analyserSourceRun(ms: number) {
   const context = realtimeContext();
@@ -683,7 +735,7 @@ export async function disposeRun(backend: LipSync.LipSyncBackend, fileUrl: strin
   element.src = fileUrl;
   element.loop = true;
   element.muted = true;
-  LipSync.connectMediaElement(node, element);
+  LipSync.connectMediaElement(node, element, { output: false });
   await element.play();
   let frames = 0;
   node.on('frame', () => frames++);
