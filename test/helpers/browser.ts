@@ -24,12 +24,24 @@ export const CHROMIUM_ARGS = [
   '--use-fake-device-for-media-stream',
 ];
 
+/**
+ * Chromium's environment: no PulseAudio server. The Firefox tests start one (test/helpers/firefox.ts), and a
+ * Chromium that finds it plays into it, whose output stream takes about 2 s to start (the context is `running`
+ * while its clock stands still). Without a server Chromium renders into its own fake output at once, as it does on
+ * a machine where no Firefox test has run yet: the same behaviour whatever the order of the test files.
+ */
+export const CHROMIUM_ENV: Record<string, string | undefined> = {
+  ...process.env,
+  PULSE_SERVER: 'unix:/nonexistent/lipsync-live-tests-no-pulseaudio',
+};
+
 /** Launches headless Chromium with the audio flags plus `extraArgs`. */
 export async function launchChromium(extraArgs: string[] = [], options: LaunchOptions = {}): Promise<Browser> {
   return chromium.launch({
     executablePath: CHROMIUM_PATH,
     headless: true,
     args: [...CHROMIUM_ARGS, ...extraArgs],
+    env: CHROMIUM_ENV,
     ...options,
   });
 }
@@ -264,6 +276,7 @@ export async function launchBrowser(name: BrowserName, spec: LaunchSpec = {}): P
         ...CHROMIUM_ARGS.filter((arg) => !without.some((flag) => arg.startsWith(flag))),
         ...(spec.chromiumArgs ?? []),
       ],
+      env: CHROMIUM_ENV,
     });
     return {
       name,

@@ -3,6 +3,7 @@ import { chromium } from 'playwright-core';
 import {
   bundle,
   CHROMIUM_ARGS,
+  CHROMIUM_ENV,
   CHROMIUM_PATH,
   IMPORT_MAP_SCRIPT,
   launchChromium,
@@ -75,6 +76,7 @@ export async function launchWithout(
     executablePath: CHROMIUM_PATH,
     headless: true,
     args: [...CHROMIUM_ARGS.filter((arg) => !without.some((flag) => arg.startsWith(flag))), ...extra],
+    env: CHROMIUM_ENV,
     ...options,
   });
 }
