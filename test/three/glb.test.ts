@@ -1,7 +1,14 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Browser, Page } from 'playwright-core';
 import { applyRig, type LipWeights } from '../../src/core/index.js';
-import { bundle, launchChromium, startServer, type TestServer } from '../helpers/browser.js';
+import {
+  bundle,
+  IMPORT_MAP_SCRIPT,
+  launchChromium,
+  requireDist,
+  startServer,
+  type TestServer,
+} from '../helpers/browser.js';
 
 interface DriveResult {
   bytes: number;
@@ -22,10 +29,19 @@ let page: Page;
 const errors: string[] = [];
 
 beforeAll(async () => {
+  // The page takes lipsync-live and lipsync-live/three from the built dist/ and three from node_modules, through
+  // its import map, as a page without a bundler does; only the page's own code is bundled.
+  requireDist(['dist/three/index.js']);
   server = await startServer();
   server.route('/favicon.ico', '', 'image/x-icon');
-  server.route('/glb.js', await bundle('test/three/pages/glb-page.ts'));
-  server.route('/glb.html', '<!doctype html><meta charset="utf-8"><body><script type="module" src="/glb.js"></script>');
+  server.route(
+    '/glb.js',
+    await bundle('test/three/pages/glb-page.ts', { shipped: true, external: ['three', 'three/*'] }),
+  );
+  server.route(
+    '/glb.html',
+    `<!doctype html><meta charset="utf-8">${IMPORT_MAP_SCRIPT}<body><script type="module" src="/glb.js"></script>`,
+  );
   browser = await launchChromium(['--use-angle=swiftshader', '--enable-unsafe-swiftshader']);
   page = await browser.newPage();
   page.on('pageerror', (error) => errors.push(error.message));
@@ -73,6 +89,20 @@ describe('generated GLB avatars in Chromium', () => {
     const silent = (await glbCase({ kiss: 0, lipsClosed: 0, mouthOpen: 0 })).oculus;
     expect(silent.influences['Wolf3D_Head']?.['viseme_sil']).toBe(1);
     expect(errors).toEqual([]);
+  });
+});
+
+describe('what the page ran', () => {
+  it('the built dist/three and dist/core, three.js from node_modules, nothing of src/', () => {
+    expect(server.requests).toEqual(
+      expect.arrayContaining([
+        '/glb.js',
+        '/dist/three/index.js',
+        '/dist/core/index.js',
+        '/node_modules/three/build/three.module.js',
+      ]),
+    );
+    expect(server.requests.filter((path) => path.startsWith('/src/') || path.endsWith('.ts'))).toEqual([]);
   });
 });
 

@@ -1,20 +1,17 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import type { Browser, CDPSession, Page } from 'playwright-core';
-import { launchChromium, type TestServer } from '../helpers/browser.js';
-import { openPage, serveWebPage } from './harness.js';
+import type { CDPSession, Page } from 'playwright-core';
+import { BROWSERS, launchBrowser, type TestBrowser, type TestServer } from '../helpers/browser.js';
+import { openTestPage, serveWebPage } from './harness.js';
 
 const FIXTURE = '/test/fixtures/speech-48000.wav';
 
-let browser: Browser;
 let server: TestServer;
 
 beforeAll(async () => {
   server = await serveWebPage();
-  browser = await launchChromium();
 }, 60_000);
 
 afterAll(async () => {
-  await browser?.close();
   await server?.close();
 });
 
@@ -41,10 +38,20 @@ async function heapAfterGc(cdp: CDPSession): Promise<number> {
   return usage.usedSize;
 }
 
-describe('dispose()', () => {
+describe.each(BROWSERS)('%s: dispose()', (name) => {
+  let browser: TestBrowser;
+
+  beforeAll(async () => {
+    browser = await launchBrowser(name);
+  }, 60_000);
+
+  afterAll(async () => {
+    await browser?.close();
+  });
+
   for (const backend of ['worklet', 'analyser'] as const) {
     it(`${backend}: leaves no listener, no animation frame, no timer, no frame and no open track`, async () => {
-      const page: Page = await openPage(browser, `${server.origin}/page.html`);
+      const page = await openTestPage(browser, `${server.origin}/page.html`);
       try {
         await page.evaluate(() => window.T.instrument());
         const run = await page.evaluate(([backend, url]) => window.T.disposeRun(backend, url), [
@@ -72,7 +79,7 @@ describe('dispose()', () => {
   }
 
   it('settles even while the context is suspended', async () => {
-    const page: Page = await openPage(browser, `${server.origin}/page.html`);
+    const page = await openTestPage(browser, `${server.origin}/page.html`);
     try {
       expect(await page.evaluate(() => window.T.disposeWhileSuspended())).toBe('resolved');
     } finally {
@@ -80,29 +87,51 @@ describe('dispose()', () => {
     }
   }, 30_000);
 
-  it('100 create/dispose cycles per backend free their nodes and do not grow the heap', async () => {
-    const page: Page = await openPage(browser, `${server.origin}/page.html`);
-    try {
-      const cdp = await page.context().newCDPSession(page);
-      const { live, created } = await watchNodes(cdp);
-      await page.evaluate(() => window.T.createDisposeCycles(20, 'worklet'));
-      await page.evaluate(() => window.T.createDisposeCycles(20, 'analyser'));
-      const before = await heapAfterGc(cdp);
-      expect(await page.evaluate(() => window.T.createDisposeCycles(100, 'worklet'))).toBe(100);
-      expect(await page.evaluate(() => window.T.createDisposeCycles(100, 'analyser'))).toBe(100);
-      const after = await heapAfterGc(cdp);
-      // Node destruction is reported after the collection; give the audio thread a moment.
-      await page.waitForTimeout(300);
-      const growth = after - before;
-      console.log(
-        `heap before ${(before / 1024).toFixed(0)} KiB, after 200 more cycles ${(after / 1024).toFixed(0)} KiB (${(growth / 1024).toFixed(1)} KiB); live AudioWorklet nodes ${count(live, 'AudioWorklet')}, Analyser ${count(live, 'Analyser')}`,
-      );
-      expect(growth).toBeLessThan(512 * 1024);
-      expect(created.filter((type) => type === 'AudioWorklet').length).toBeGreaterThanOrEqual(120);
-      expect(count(live, 'AudioWorklet')).toBeLessThanOrEqual(2);
-      expect(count(live, 'Analyser')).toBeLessThanOrEqual(2);
-    } finally {
-      await page.close();
-    }
-  }, 120_000);
+  // Chromium only: the node count and the heap come from its DevTools protocol.
+  it.runIf(name === 'chromium')(
+    '100 create/dispose cycles per backend free their nodes and do not grow the heap',
+    async () => {
+      const page: Page = (await openTestPage(browser, `${server.origin}/page.html`)).chromium as Page;
+      try {
+        const cdp = await page.context().newCDPSession(page);
+        const { live, created } = await watchNodes(cdp);
+        await page.evaluate(() => window.T.createDisposeCycles(20, 'worklet'));
+        await page.evaluate(() => window.T.createDisposeCycles(20, 'analyser'));
+        const before = await heapAfterGc(cdp);
+        expect(await page.evaluate(() => window.T.createDisposeCycles(100, 'worklet'))).toBe(100);
+        expect(await page.evaluate(() => window.T.createDisposeCycles(100, 'analyser'))).toBe(100);
+        const after = await heapAfterGc(cdp);
+        // Node destruction is reported after the collection; give the audio thread a moment.
+        await page.waitForTimeout(300);
+        const growth = after - before;
+        console.log(
+          `heap before ${(before / 1024).toFixed(0)} KiB, after 200 more cycles ${(after / 1024).toFixed(0)} KiB (${(growth / 1024).toFixed(1)} KiB); live AudioWorklet nodes ${count(live, 'AudioWorklet')}, Analyser ${count(live, 'Analyser')}`,
+        );
+        expect(growth).toBeLessThan(512 * 1024);
+        expect(created.filter((type) => type === 'AudioWorklet').length).toBeGreaterThanOrEqual(120);
+        expect(count(live, 'AudioWorklet')).toBeLessThanOrEqual(2);
+        expect(count(live, 'Analyser')).toBeLessThanOrEqual(2);
+      } finally {
+        await page.close();
+      }
+    },
+    120_000,
+  );
+
+  // Firefox exposes no count of live audio nodes or of the heap to a test, so there the cycles show that creation
+  // and disposal repeat cleanly (each node delivers its first frame), nothing about memory.
+  it.runIf(name === 'firefox')(
+    'create/dispose cycles per backend each deliver a frame',
+    async () => {
+      const page = await openTestPage(browser, `${server.origin}/page.html`);
+      try {
+        expect(await page.evaluate(() => window.T.createDisposeCycles(30, 'worklet'))).toBe(30);
+        expect(await page.evaluate(() => window.T.createDisposeCycles(30, 'analyser'))).toBe(30);
+        expect(page.errors).toEqual([]);
+      } finally {
+        await page.close();
+      }
+    },
+    120_000,
+  );
 });

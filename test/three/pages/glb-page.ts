@@ -13,6 +13,8 @@ import {
 } from 'three';
 import { GLTFExporter } from 'three/examples/jsm/exporters/GLTFExporter.js';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+// The two imports below give src's types; the bundle imports lipsync-live and lipsync-live/three in their place,
+// which the page's import map resolves to the built dist/ (see `bundle(…, { shipped: true })`).
 import { rigChannels, type LipWeights } from '../../../src/core/index.js';
 import { createApplier, createHead, createHeadLights, MorphTargetApplier } from '../../../src/three/index.js';
 
