@@ -82,8 +82,12 @@ let lastTimelineTime = -1;
 // ---- Scene -------------------------------------------------------------------------------
 
 const canvas = element<HTMLCanvasElement>('scene');
-const renderer = new WebGLRenderer({ canvas, antialias: true });
-renderer.setPixelRatio(Math.min(2, window.devicePixelRatio));
+/**
+ * The renderer, or null where the browser has no WebGL (switched off, or a GPU or driver it refuses): the page
+ * then analyses, plots and moves the head's influences without drawing it, and says so.
+ */
+const renderer = createRenderer();
+renderer?.setPixelRatio(Math.min(2, window.devicePixelRatio));
 const scene = new Scene();
 scene.background = new Color('#e9e4dc');
 scene.add(createHeadLights());
@@ -94,6 +98,14 @@ let model: Object3D = head.root;
 let applier: LipSyncApplier = createApplier(head.root);
 let vrmUpdate: ((delta: number) => void) | null = null;
 scene.add(head.root);
+
+function createRenderer(): WebGLRenderer | null {
+  try {
+    return new WebGLRenderer({ canvas, antialias: true });
+  } catch {
+    return null;
+  }
+}
 
 /** The built-in head's portrait framing, as in the Fig. 2 images, widened on narrow screens. */
 function frameHead(): void {
@@ -115,7 +127,7 @@ function frameObject(object: Object3D, fill: number): void {
 function resize(): void {
   const { clientWidth, clientHeight } = canvas;
   if (canvas.width !== clientWidth || canvas.height !== clientHeight) {
-    renderer.setSize(clientWidth, clientHeight, false);
+    renderer?.setSize(clientWidth, clientHeight, false);
     camera.aspect = clientWidth / Math.max(1, clientHeight);
     camera.updateProjectionMatrix();
     if (model === head.root) frameHead();
@@ -597,7 +609,7 @@ function renderFrame(): void {
     shown.max = Math.max(shown.max, shownOpen);
   }
   vrmUpdate?.(delta);
-  renderer.render(scene, camera);
+  renderer?.render(scene, camera);
   drawSpectrum();
   drawTimeline();
   measureLevel();
@@ -674,4 +686,13 @@ showPreset(presetSelect.value as PresetName);
 frameHead();
 timer.connect(document);
 Object.assign(globalThis, { lipsyncDemo: testHook });
-renderer.setAnimationLoop(renderFrame);
+if (renderer) renderer.setAnimationLoop(renderFrame);
+else {
+  element('rig').textContent = 'built-in head · rig paper · not drawn: this browser has no WebGL';
+  report(
+    'WebGL is unavailable in this browser, so the head is not drawn; the analysis, plots and readouts still run.',
+    true,
+  );
+  const loop = () => (renderFrame(), requestAnimationFrame(loop));
+  requestAnimationFrame(loop);
+}

@@ -1,10 +1,11 @@
 // Screenshots of the demo page while the fake microphone plays the bundled speech sample:
 // docs/demo.png (1100×760) and docs/demo-phone.png (390×844), in headless Chromium; then reads the
 // page's fps readout at 640×480 once a second for --fps-seconds and prints the readings on stderr.
+// The page is the one the README's `npm start` serves (the Vite dev server, on a free port), so the pictures
+// show what a user gets from that command; test/demo.test.ts checks the production build as well.
 // Usage: node scripts/screenshot-demo.mjs [--out DIR] [--seconds N] [--fps-seconds N]
 import { build as bundleForNode } from 'esbuild';
-import { build } from 'vite';
-import { mkdirSync, readFileSync, readdirSync } from 'node:fs';
+import { mkdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -20,34 +21,26 @@ const fpsSeconds = Number(option('fps-seconds', '15'));
 
 // Kept two folders deep, as test/helpers/ is, so the helpers' repository root still resolves.
 const helpers = join(root, '.tmp', 'helpers', 'browser.mjs');
-await bundleForNode({
-  entryPoints: [join(root, 'test/helpers/browser.ts')],
-  bundle: true,
-  platform: 'node',
-  format: 'esm',
-  packages: 'external',
-  outfile: helpers,
-  logLevel: 'silent',
-});
-const { launchChromium, startServer } = await import(helpers);
-
-await build({ configFile: join(root, 'demo/vite.config.ts'), logLevel: 'silent' });
-const server = await startServer();
-server.route('/favicon.ico', '', 'image/x-icon');
-// Route the built files with their content types (the helper's static server knows no .css).
-const types = {
-  '.html': 'text/html; charset=utf-8',
-  '.js': 'text/javascript',
-  '.css': 'text/css',
-  '.wav': 'audio/wav',
-};
-const builtDir = join(root, '.tmp/demo-build');
-for (const file of readdirSync(builtDir, { recursive: true, withFileTypes: true })) {
-  if (!file.isFile()) continue;
-  const path = join(file.parentPath, file.name);
-  const type = types[file.name.slice(file.name.lastIndexOf('.'))] ?? 'application/octet-stream';
-  server.route(`/demo/${path.slice(builtDir.length + 1)}`, readFileSync(path), type);
+const devServer = join(root, '.tmp', 'helpers', 'dev-server.mjs');
+for (const [entry, outfile] of [
+  ['test/helpers/browser.ts', helpers],
+  ['demo/dev-server.ts', devServer],
+]) {
+  await bundleForNode({
+    entryPoints: [join(root, entry)],
+    bundle: true,
+    platform: 'node',
+    format: 'esm',
+    packages: 'external',
+    outfile,
+    logLevel: 'silent',
+  });
 }
+const { launchChromium } = await import(helpers);
+const { startDemoDevServer } = await import(devServer);
+
+// No file watching: an edit elsewhere in the tree must not reload the page mid-screenshot.
+const server = await startDemoDevServer({ root, watch: false });
 const browser = await launchChromium([
   '--use-angle=swiftshader',
   '--enable-unsafe-swiftshader',
@@ -63,7 +56,7 @@ try {
     const errors = [];
     page.on('pageerror', (error) => errors.push(error.message));
     page.on('console', (message) => message.type() === 'error' && errors.push(message.text()));
-    await page.goto(`${server.origin}/demo/index.html`);
+    await page.goto(`${server.origin}/`);
     await page.waitForFunction(() => 'lipsyncDemo' in globalThis, null, { timeout: 60_000 });
     await page.click('#mic');
     // A fresh browser takes a few seconds to start the context, the worklet and the fake device.
@@ -82,7 +75,7 @@ try {
     await page.close();
   }
   const page = await browser.newPage({ viewport: { width: 640, height: 480 } });
-  await page.goto(`${server.origin}/demo/index.html`);
+  await page.goto(`${server.origin}/`);
   await page.waitForFunction(() => 'lipsyncDemo' in globalThis, null, { timeout: 60_000 });
   await page.click('#mic');
   await page.waitForTimeout(3000);

@@ -1,13 +1,15 @@
 // The demo page in Chromium, served two ways: the Vite production build from a static server, and the dev
 // server exactly as the README starts it (`npm start`, on a free port). One scenario runs against both.
-import { spawn, type ChildProcess } from 'node:child_process';
+import { spawn } from 'node:child_process';
 import { readFileSync, readdirSync } from 'node:fs';
-import { createServer } from 'node:net';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Browser, Page } from 'playwright-core';
+import type { Browser as PuppeteerBrowser, Page as PuppeteerPage } from 'puppeteer-core';
 import { build } from 'vite';
+import { startDemoDevServer, type DemoDevServer } from '../demo/dev-server.js';
 import { REPO_ROOT, launchChromium, startServer } from './helpers/browser.js';
+import { launchFirefox } from './helpers/firefox.js';
 
 interface Means {
   kiss: number;
@@ -71,82 +73,15 @@ async function serveBuild(): Promise<ServedDemo> {
   };
 }
 
-/** A free TCP port on the loopback address (never 5173: the ephemeral range, so a user's demo is left alone). */
-async function freePort(): Promise<number> {
-  const probe = createServer();
-  await new Promise<void>((resolve) => probe.listen(0, '127.0.0.1', resolve));
-  const address = probe.address();
-  await new Promise<void>((resolve) => probe.close(() => resolve()));
-  if (typeof address !== 'object' || !address) throw new Error('no port');
-  return address.port;
-}
-
-/** Whether any process of the group led by `pid` is still alive. */
-function groupAlive(pid: number): boolean {
-  try {
-    process.kill(-pid, 0);
-    return true;
-  } catch {
-    return false;
-  }
-}
-
-/** Ends the process group of `child` (npm, its shell, vite): SIGTERM, then SIGKILL; throws if any survives. */
-async function killGroup(child: ChildProcess): Promise<void> {
-  const pid = child.pid as number;
-  for (const [signal, waitMs] of [
-    ['SIGTERM', 5000],
-    ['SIGKILL', 5000],
-  ] as const) {
-    if (!groupAlive(pid)) return;
-    try {
-      process.kill(-pid, signal);
-    } catch {
-      return;
-    }
-    for (let waited = 0; waited < waitMs && groupAlive(pid); waited += 100) await sleep(100);
-  }
-  if (groupAlive(pid)) throw new Error(`the dev server's process group ${pid} survived SIGKILL`);
-}
-
-/**
- * `npm start -- --port <free port> --strictPort`: the README's command, in its own process group, on a port
- * that cannot be a user's demo (strictPort: vite fails rather than moving to another port, so the page opened is
- * this server's), with file watching off. Resolves once the page is served.
- */
+/** `npm start` as the README runs it (demo/dev-server.ts), on a free port, without file watching. */
 async function serveDev(): Promise<ServedDemo> {
-  let lastFailure = '';
-  for (let attempt = 0; attempt < 3; attempt++) {
-    const port = await freePort();
-    const origin = `http://127.0.0.1:${port}`;
-    const child = spawn('npm', ['start', '--', '--port', String(port), '--strictPort'], {
-      cwd: REPO_ROOT,
-      // No file watching: an edit elsewhere in the working tree must not reload the page under test.
-      env: { ...process.env, LIPSYNC_DEMO_WATCH: '0' },
-      detached: true,
-      stdio: ['ignore', 'pipe', 'pipe'],
-    });
-    let output = '';
-    child.stdout?.on('data', (chunk: Buffer) => (output += chunk.toString()));
-    child.stderr?.on('data', (chunk: Buffer) => (output += chunk.toString()));
-    let exited = false;
-    child.on('exit', () => (exited = true));
-    const started = Date.now();
-    while (!exited && Date.now() - started < 60_000) {
-      try {
-        const response = await fetch(`${origin}/`);
-        if (response.ok && (await response.text()).includes('<title>lipsync-live demo</title>')) {
-          return { origin, page: `${origin}/`, missing: `${origin}/no-such-file.wav`, close: () => killGroup(child) };
-        }
-      } catch {
-        // Not listening yet.
-      }
-      await sleep(200);
-    }
-    await killGroup(child);
-    lastFailure = `npm start on port ${port} ${exited ? 'exited' : 'did not serve the demo in 60 s'}:\n${output}`;
-  }
-  throw new Error(lastFailure);
+  const server = await startDemoDevServer({ watch: false });
+  return {
+    origin: server.origin,
+    page: `${server.origin}/`,
+    missing: `${server.origin}/no-such-file.wav`,
+    close: server.close,
+  };
 }
 
 // ---- Reading the page --------------------------------------------------------------------------
@@ -154,42 +89,51 @@ async function serveDev(): Promise<ServedDemo> {
 /** The scene's background, #e9e4dc. */
 const BACKGROUND = [0xe9, 0xe4, 0xdc];
 
-/**
- * The 3D canvas as drawn: copied inside an animation frame right after the demo's own render (its loop
- * registered its next frame first), before the drawing buffer is presented and cleared. Returns how many pixels
- * differ from the background and a grey value per pixel on a coarse grid, to compare two moments.
- */
-async function sceneSnapshot(page: Page): Promise<{ width: number; foreground: number; grey: number[] }> {
-  return page.evaluate(
-    (background) =>
-      new Promise((resolve) =>
-        requestAnimationFrame(() => {
-          const scene = document.getElementById('scene') as HTMLCanvasElement;
-          const copy = document.createElement('canvas');
-          copy.width = scene.width;
-          copy.height = scene.height;
-          const context = copy.getContext('2d') as CanvasRenderingContext2D;
-          context.drawImage(scene, 0, 0);
-          const data = context.getImageData(0, 0, copy.width, copy.height).data;
-          let foreground = 0;
-          const grey: number[] = [];
-          for (let y = 0; y < copy.height; y++) {
-            for (let x = 0; x < copy.width; x++) {
-              const i = (y * copy.width + x) * 4;
-              const [r, g, b] = [data[i] as number, data[i + 1] as number, data[i + 2] as number];
-              const distance =
-                Math.abs(r - (background[0] as number)) +
-                Math.abs(g - (background[1] as number)) +
-                Math.abs(b - (background[2] as number));
-              if (distance > 30) foreground++;
-              if (x % 2 === 0 && y % 2 === 0) grey.push(Math.round((r + g + b) / 3));
-            }
-          }
-          resolve({ width: copy.width * copy.height, foreground, grey });
-        }),
-      ),
-    BACKGROUND,
+interface Snapshot {
+  /** Pixels of the canvas. */
+  pixels: number;
+  /** Pixels whose colour is not the background's. */
+  foreground: number;
+  /** Grey value of every other pixel of every other row. */
+  grey: number[];
+}
+
+/** Runs in the page: see {@link sceneSnapshot}. */
+function snapshotInPage(background: number[]): Promise<Snapshot> {
+  return new Promise((resolve) =>
+    requestAnimationFrame(() => {
+      const scene = document.getElementById('scene') as HTMLCanvasElement;
+      const copy = document.createElement('canvas');
+      copy.width = scene.width;
+      copy.height = scene.height;
+      const context = copy.getContext('2d') as CanvasRenderingContext2D;
+      context.drawImage(scene, 0, 0);
+      const data = context.getImageData(0, 0, copy.width, copy.height).data;
+      let foreground = 0;
+      const grey: number[] = [];
+      for (let y = 0; y < copy.height; y++) {
+        for (let x = 0; x < copy.width; x++) {
+          const i = (y * copy.width + x) * 4;
+          const [r, g, b] = [data[i] as number, data[i + 1] as number, data[i + 2] as number];
+          const distance =
+            Math.abs(r - (background[0] as number)) +
+            Math.abs(g - (background[1] as number)) +
+            Math.abs(b - (background[2] as number));
+          if (distance > 30) foreground++;
+          if (x % 2 === 0 && y % 2 === 0) grey.push(Math.round((r + g + b) / 3));
+        }
+      }
+      resolve({ pixels: copy.width * copy.height, foreground, grey });
+    }),
   );
+}
+
+/**
+ * The 3D canvas as drawn, in either engine's page: copied inside an animation frame right after the demo's own
+ * render (its loop registered its next frame first), before the drawing buffer is presented and cleared.
+ */
+function sceneSnapshot(page: { evaluate(expression: string): Promise<unknown> }): Promise<Snapshot> {
+  return page.evaluate(`(${snapshotInPage.toString()})(${JSON.stringify(BACKGROUND)})`) as Promise<Snapshot>;
 }
 
 /** How many grid pixels of two snapshots differ by more than 8 grey levels. */
@@ -261,7 +205,7 @@ function demoScenario(title: string, serve: () => Promise<ServedDemo>): void {
       expect(await hook((demo) => demo.rig())).toContain('rig paper');
       // The head covers a good part of the canvas: its pixels are not the background's.
       const drawn = await sceneSnapshot(page);
-      expect(drawn.foreground / drawn.width).toBeGreaterThan(0.1);
+      expect(drawn.foreground / drawn.pixels).toBeGreaterThan(0.1);
       // The parameter readouts are filled in at load (the preset's values, γ estimated for the default model).
       expect(await page.textContent('#sensitivity-value')).toMatch(/^0\.50 \(dimensionless; preset 0\.5\)$/);
       expect(await page.textContent('#vocalTract-value')).toMatch(/estimated from the voice \(preset auto\)$/);
@@ -452,3 +396,174 @@ function demoScenario(title: string, serve: () => Promise<ServedDemo>): void {
 
 demoScenario('demo page, production build (vite build), in Chromium', serveBuild);
 demoScenario('demo page through `npm start` (the Vite dev server), in Chromium', serveDev);
+
+describe('demo page through `npm start` in a Chromium without WebGL', () => {
+  let browser: Browser;
+  let server: DemoDevServer;
+  let page: Page;
+  const pageErrors: string[] = [];
+  const consoleErrors: string[] = [];
+
+  beforeAll(async () => {
+    server = await startDemoDevServer({ watch: false });
+    browser = await launchChromium(['--disable-3d-apis']);
+    page = await browser.newPage({ viewport: { width: 1100, height: 760 } });
+    page.on('pageerror', (error) => pageErrors.push(error.message));
+    page.on('console', (message) => void (message.type() === 'error' && consoleErrors.push(message.text())));
+    await page.goto(`${server.origin}/`);
+    await page
+      .waitForFunction(() => 'lipsyncDemo' in globalThis, null, { timeout: 60_000 })
+      .catch(() => {
+        throw new Error(`the demo did not start: ${[...pageErrors, ...consoleErrors].join('; ') || 'no error'}`);
+      });
+  }, 180_000);
+
+  afterAll(async () => {
+    await browser?.close();
+    await server?.close();
+  });
+
+  it('says the head cannot be drawn, and the sample still moves its mouth and the plots', async () => {
+    expect(pageErrors).toEqual([]);
+    // three.js itself logs the failed context; nothing else goes wrong.
+    for (const text of consoleErrors) expect(text).toMatch(/WebGL/);
+    expect(await page.textContent('#status')).toMatch(/^WebGL is unavailable in this browser/);
+    expect(await page.textContent('#rig')).toMatch(/not drawn: this browser has no WebGL$/);
+    await page.click('#sample');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { lipsyncDemo: DemoHook }).lipsyncDemo.influence('mouthOpen') > 0.3,
+      null,
+      { timeout: 30_000 },
+    );
+    expect(await page.evaluate(() => (globalThis as unknown as { lipsyncDemo: DemoHook }).lipsyncDemo.backend())).toBe(
+      'worklet',
+    );
+    const coloured = await page.evaluate(() => {
+      const canvas = document.getElementById('timeline') as HTMLCanvasElement;
+      const data = (canvas.getContext('2d') as CanvasRenderingContext2D).getImageData(
+        0,
+        0,
+        canvas.width,
+        canvas.height,
+      ).data;
+      let count = 0;
+      for (let i = 0; i < data.length; i += 4) if ((data[i] as number) > 60 || (data[i + 2] as number) > 60) count++;
+      return count;
+    });
+    expect(coloured).toBeGreaterThan(200);
+    expect(pageErrors).toEqual([]);
+  }, 60_000);
+});
+
+// ---- Firefox -----------------------------------------------------------------------------------
+
+/** A virtual X display (Xvfb) on a free display number, for a Firefox with WebGL. */
+async function startXvfb(): Promise<{ display: string; close(): Promise<void> }> {
+  // -displayfd: Xvfb picks a free display itself and writes its number to fd 3 once it accepts clients.
+  const child = spawn('Xvfb', ['-displayfd', '3', '-screen', '0', '1280x1024x24', '-nolisten', 'tcp'], {
+    stdio: ['ignore', 'ignore', 'pipe', 'pipe'],
+  });
+  let log = '';
+  child.stderr?.on('data', (chunk: Buffer) => (log += chunk.toString()));
+  const display = await new Promise<string>((resolve, reject) => {
+    let written = '';
+    (child.stdio[3] as NodeJS.ReadableStream).on('data', (chunk: Buffer) => {
+      written += chunk.toString();
+      if (written.includes('\n')) resolve(`:${written.trim()}`);
+    });
+    child.on('error', (error) =>
+      reject(new Error(`Xvfb could not start (${error.message}): apt-get install xvfb`, { cause: error })),
+    );
+    child.on('exit', (code) => reject(new Error(`Xvfb exited (${code}): ${log}`)));
+  });
+  return {
+    display,
+    close: async () => {
+      if (child.exitCode !== null) return;
+      const exited = new Promise((resolve) => child.once('exit', resolve));
+      child.kill('SIGTERM');
+      await exited;
+    },
+  };
+}
+
+describe('demo page through `npm start` in Firefox, playing the bundled speech sample (its fake microphone is a tone)', () => {
+  let firefox: PuppeteerBrowser;
+  let xvfb: Awaited<ReturnType<typeof startXvfb>>;
+  let server: DemoDevServer;
+  let page: PuppeteerPage;
+  const errors: string[] = [];
+  const warnings: string[] = [];
+  const foreignRequests: string[] = [];
+
+  beforeAll(async () => {
+    server = await startDemoDevServer({ watch: false });
+    // Headless Firefox has no WebGL on a machine without a GPU ("Exhausted GL driver options"); a windowed one on
+    // a virtual display renders with Mesa's software GL (llvmpipe), as Chromium does with SwiftShader.
+    xvfb = await startXvfb();
+    firefox = await launchFirefox({}, { headless: false, env: { ...process.env, DISPLAY: xvfb.display } });
+    page = await firefox.newPage();
+    await page.setViewport({ width: 1100, height: 760 });
+    page.on('pageerror', (error) => errors.push(error instanceof Error ? error.message : String(error)));
+    page.on('console', (message) => {
+      if (message.type() === 'error') errors.push(message.text());
+      if (message.type() === 'warn') warnings.push(message.text());
+    });
+    page.on('request', (request) => {
+      const url = request.url();
+      if (!url.startsWith(`${server.origin}/`) && !url.startsWith('data:') && !url.startsWith('blob:'))
+        foreignRequests.push(url);
+    });
+    await page.goto(`${server.origin}/`);
+    await page
+      .waitForFunction(() => 'lipsyncDemo' in globalThis, { timeout: 60_000 })
+      .catch(() => {
+        throw new Error(`the demo did not start: ${errors.join('; ') || 'no error reported'}`);
+      });
+  }, 180_000);
+
+  afterAll(async () => {
+    await firefox?.close();
+    await xvfb?.close();
+    await server?.close();
+  });
+
+  const hook = <T>(body: (demo: DemoHook) => T) =>
+    page.evaluate(`(${body.toString()})(globalThis.lipsyncDemo)`) as Promise<T>;
+
+  it('loads with no console error or warning and draws the head', async () => {
+    expect(errors).toEqual([]);
+    expect(warnings).toEqual([]);
+    const drawn = await sceneSnapshot(page);
+    expect(drawn.foreground / drawn.pixels).toBeGreaterThan(0.1);
+  });
+
+  it('plays the sample through the worklet, and the head moves', async () => {
+    const atRest = await sceneSnapshot(page);
+    await hook((demo) => (demo.takeMeans(), demo.takeShown()));
+    await page.click('#sample');
+    await page.waitForFunction(() => document.getElementById('status')?.textContent?.startsWith('Playing'), {
+      timeout: 30_000,
+    });
+    expect(await hook((demo) => demo.backend())).toBe('worklet');
+    await page.waitForFunction(
+      () => (globalThis as unknown as { lipsyncDemo: DemoHook }).lipsyncDemo.influence('mouthOpen') > 0.3,
+      { timeout: 20_000, polling: 'raf' },
+    );
+    const speaking = await sceneSnapshot(page);
+    await sleep(3000);
+    const spoken = await hook((demo) => demo.takeMeans());
+    const shown = await hook((demo) => demo.takeShown());
+    expect(spoken.frames).toBeGreaterThan(60);
+    expect(spoken.maxMouthOpen).toBeGreaterThan(0.15);
+    expect(shown.max - shown.min).toBeGreaterThan(0.05);
+    expect(changedPixels(atRest, speaking)).toBeGreaterThan(200);
+    expect(await hook((demo) => demo.lastError())).toBeNull();
+    expect(errors).toEqual([]);
+    expect(warnings).toEqual([]);
+  }, 90_000);
+
+  it('sent no request outside its own origin', () => {
+    expect(foreignRequests).toEqual([]);
+  });
+});
