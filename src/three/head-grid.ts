@@ -49,8 +49,17 @@ export function grid(
   return { points, uv, index };
 }
 
+/** The same triangles wound the other way (two corners of each swapped), so they face the other side. */
+export function reverseWinding(index: readonly number[]): number[] {
+  return index.map((_, i, all) => all[i - (i % 3) + (2 - (i % 3))] as number);
+}
+
 /** An ellipsoid as a grid of `segments` × `segments / 2` quads, its seam at the back. */
-export function ellipsoidPoints(centre: Vec3, radii: Vec3, segments: number): { points: Vec3[]; index: number[] } {
+export function ellipsoidPoints(
+  centre: Readonly<Vec3>,
+  radii: Readonly<Vec3>,
+  segments: number,
+): { points: Vec3[]; index: number[] } {
   const { points, index } = grid(segments, Math.round(segments / 2), (u, v) => {
     const theta = Math.PI * (2 * u + 1); // seam at the back, out of sight
     const phi = v * Math.PI;

@@ -1,4 +1,5 @@
 import type { Object3D } from 'three';
+import { EYES } from './head-shapes.js';
 
 /**
  * The built-in head's idle life: blinks, gaze shifts and a slow sway of the whole head. It moves
@@ -67,13 +68,10 @@ export interface IdleRig {
   readonly lids: readonly Object3D[];
 }
 
-/** The lid rotation about x when open and when shut, in radians (positive turns the lid down). */
-export const LID_ANGLES = { open: -0.3, closed: 1.15 } as const;
-
 /** Sets how far the lids are closed, 0 (open) to 1 (shut); values outside are clamped. */
 export function setLidsClosed(lids: readonly Object3D[], amount: number): void {
   const closed = Math.min(1, Math.max(0, amount));
-  for (const lid of lids) lid.rotation.x = LID_ANGLES.open + (LID_ANGLES.closed - LID_ANGLES.open) * closed;
+  for (const lid of lids) lid.rotation.x = EYES.lidOpenAngle + (EYES.lidClosedAngle - EYES.lidOpenAngle) * closed;
 }
 
 /** A small deterministic pseudo-random generator (mulberry32) so the idle motion repeats for a seed. */

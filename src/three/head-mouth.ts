@@ -1,7 +1,17 @@
 import type { Material, Mesh } from 'three';
 import { ellipsoidPoints, grid, merge, smoothstep, staticMesh, type Vec3 } from './head-grid.js';
 import type { Part } from './head-morphs.js';
-import { MOUTH_HALF_WIDTH, MOUTH_Y, REST, type MouthParameters } from './head-shapes.js';
+import {
+  FACE,
+  LIPS,
+  MOUTH_INTERIOR,
+  REST,
+  SKIN,
+  TEETH,
+  TONGUE,
+  type MouthEllipsoid,
+  type MouthParameters,
+} from './head-shapes.js';
 import { frontSurfaceZ, lowerLipJawShare, rotateJaw, skinJawWeight, skullPoint } from './head-skull.js';
 
 /**
@@ -25,53 +35,61 @@ export interface LipSection {
 }
 
 const lipRestZ: number[] = [];
-const LIP_SAMPLES = 64;
 /** The z of the lips' centre line at rest at `s` ∈ [-1, 1] (the character's right to left): just behind the skin surface. */
 export function restLipZ(s: number): number {
+  const samples = LIPS.restSamples;
   if (lipRestZ.length === 0) {
-    for (let i = 0; i <= LIP_SAMPLES; i++) {
-      const sample = -1 + (2 * i) / LIP_SAMPLES;
-      lipRestZ.push(frontSurfaceZ(MOUTH_HALF_WIDTH * sample, MOUTH_Y) - 0.012);
+    for (let i = 0; i <= samples; i++) {
+      const sample = -1 + (2 * i) / samples;
+      lipRestZ.push(frontSurfaceZ(FACE.mouthHalfWidth * sample, FACE.mouthY) - LIPS.restInset);
     }
   }
-  const position = ((s + 1) / 2) * LIP_SAMPLES;
-  const i = Math.min(LIP_SAMPLES - 1, Math.floor(position));
+  const position = ((s + 1) / 2) * samples;
+  const i = Math.min(samples - 1, Math.floor(position));
   const t = position - i;
   return (lipRestZ[i] as number) * (1 - t) + (lipRestZ[i + 1] as number) * t;
 }
 
 /** The upper or lower lip's cross-section at `s` ∈ [-1, 1] (the character's right to left) for parameters `P`. */
 export function lipSection(upper: boolean, s: number, P: MouthParameters): LipSection {
-  const left = smoothstep(-0.4, 0.4, s);
+  const L = LIPS;
+  const left = smoothstep(-L.sideBlend, L.sideBlend, s);
   const right = 1 - left;
   const press = P.pressLeft * left + P.pressRight * right;
   const stretch = P.stretchLeft * left + P.stretchRight * right;
   const roll = upper ? P.rollUpper : P.rollLower;
   // Pursing gathers the lips at the corners, so their sections stay thick there and close into a ring.
-  const gathered = 0.55 * P.pucker + 0.35 * P.funnel;
-  const body = Math.sqrt(Math.max(0, 1 - s * s)) * (1 - gathered) + gathered * (1 - 0.4 * s * s);
+  const gathered = L.gatherPucker * P.pucker + L.gatherFunnel * P.funnel;
+  const body = Math.sqrt(Math.max(0, 1 - s * s)) * (1 - gathered) + gathered * (1 - L.gatherCornerThinning * s * s);
   const centre = 1 - s * s;
   const flat = 1 - s ** 4;
   const x =
-    MOUTH_HALF_WIDTH * s * (1 - 0.4 * P.pucker - 0.25 * P.funnel + 0.05 * press) + 0.06 * stretch * s * Math.abs(s);
+    FACE.mouthHalfWidth * s * (1 - L.narrowPucker * P.pucker - L.narrowFunnel * P.funnel + L.widenPress * press) +
+    L.stretchOut * stretch * s * Math.abs(s);
   const cz =
     restLipZ(s) +
-    0.1 * P.pucker * (1 - 0.6 * s * s) +
-    0.07 * P.funnel * (1 - 0.5 * s * s) -
-    0.004 * press -
-    0.008 * roll -
-    0.02 * stretch * s * s;
-  const rvBase = upper ? 0.038 * body + 0.005 : 0.045 * body + 0.005;
-  const rzBase = upper ? 0.034 * body + 0.005 : 0.04 * body + 0.005;
-  const rv = rvBase * (1 + 0.3 * P.pucker + 0.15 * P.funnel) * (1 - 0.4 * press) * (1 - 0.25 * roll);
-  const rz = rzBase * (1 + 0.4 * P.pucker + 0.3 * P.funnel) * (1 - 0.1 * press);
+    L.forwardPucker * P.pucker * (1 - L.forwardPuckerCorners * s * s) +
+    L.forwardFunnel * P.funnel * (1 - L.forwardFunnelCorners * s * s) -
+    L.backPress * press -
+    L.backRoll * roll -
+    L.backStretch * stretch * s * s;
+  const size = upper ? L.upper : L.lower;
+  const rvBase = size.halfHeight * body + L.cornerHalfAxis;
+  const rzBase = size.halfDepth * body + L.cornerHalfAxis;
+  const rv =
+    rvBase *
+    (1 + L.thickenPucker * P.pucker + L.thickenFunnel * P.funnel) *
+    (1 - L.thinPress * press) *
+    (1 - L.thinRoll * roll);
+  const rz = rzBase * (1 + L.deepenPucker * P.pucker + L.deepenFunnel * P.funnel) * (1 - L.shallowPress * press);
   let cy: number;
   if (upper) {
-    const gap = 0.03 * P.funnel * centre + 0.05 * (P.upperUpLeft * left + P.upperUpRight * right) * flat;
-    cy = MOUTH_Y + 0.9 * rv + gap - 0.02 * P.close * flat;
+    const gap = L.gapFunnel * P.funnel * centre + L.gapRaise * (P.upperUpLeft * left + P.upperUpRight * right) * flat;
+    cy = FACE.mouthY + L.centreOffset * rv + gap - size.close * P.close * flat;
   } else {
-    const gap = 0.03 * P.funnel * centre + 0.05 * (P.lowerDownLeft * left + P.lowerDownRight * right) * flat;
-    cy = MOUTH_Y - 0.9 * rv - gap + 0.09 * P.close * flat;
+    const gap =
+      L.gapFunnel * P.funnel * centre + L.gapRaise * (P.lowerDownLeft * left + P.lowerDownRight * right) * flat;
+    cy = FACE.mouthY - L.centreOffset * rv - gap + size.close * P.close * flat;
   }
   return { x, cy, cz, rv, rz };
 }
@@ -103,14 +121,15 @@ function jawPart(
 
 /** The skin: the skull grid with a mouth slit, near the mouth following the lips' edges, below the seam the jaw. */
 export function skinPart(material: Material, detail: number): Part {
-  const mouthHoleHalfWidth = MOUTH_HALF_WIDTH * 0.97;
-  const mouthHoleHalfHeight = 0.018;
+  const mouthHoleHalfWidth = FACE.mouthHalfWidth * SKIN.slitHalfWidth;
+  const mouthHoleHalfHeight = SKIN.slitHalfHeight;
   const inMouthHole = (p: Vec3) =>
     // A blunt-ended (superelliptic) slit, so no thin skin spikes remain at the corners to stretch when the jaw opens.
-    p[2] > 0.2 && (p[0] / mouthHoleHalfWidth) ** 4 + ((p[1] - MOUTH_Y) / mouthHoleHalfHeight) ** 2 < 1;
+    p[2] > SKIN.slitMinZ &&
+    (p[0] / mouthHoleHalfWidth) ** SKIN.slitPower + ((p[1] - FACE.mouthY) / mouthHoleHalfHeight) ** 2 < 1;
   const { points, index } = grid(
-    Math.round(200 * detail),
-    Math.round(150 * detail),
+    Math.round(SKIN.segmentsU * detail),
+    Math.round(SKIN.segmentsV * detail),
     (u, v) => {
       const theta = Math.PI * (2 * u + 1); // seam at the back, out of sight
       const phi = v * Math.PI;
@@ -125,11 +144,13 @@ export function skinPart(material: Material, detail: number): Part {
   // Skin beyond the lips follows the lips' outer edge, fading out over a few centimetres; skin
   // under the lips (hidden) is stretched between their inner and outer edges so it never covers them.
   const follow = points.map((p) => {
-    const rx = Math.max(0, Math.abs(p[0]) - MOUTH_HALF_WIDTH * 0.9);
-    const ry = Math.max(0, Math.abs(p[1] - MOUTH_Y) - 0.06);
-    return Math.exp(-(rx * rx + ry * ry) / 0.13 ** 2) * smoothstep(0.25, 0.55, p[2]);
+    const rx = Math.max(0, Math.abs(p[0]) - FACE.mouthHalfWidth * SKIN.followX);
+    const ry = Math.max(0, Math.abs(p[1] - FACE.mouthY) - SKIN.followY);
+    return (
+      Math.exp(-(rx * rx + ry * ry) / SKIN.followFade ** 2) * smoothstep(SKIN.followDepthFrom, SKIN.followDepthTo, p[2])
+    );
   });
-  const sOf = (p: Vec3) => Math.max(-1, Math.min(1, p[0] / MOUTH_HALF_WIDTH));
+  const sOf = (p: Vec3) => Math.max(-1, Math.min(1, p[0] / FACE.mouthHalfWidth));
   const restUpper = points.map((p) => lipSection(true, sOf(p), REST));
   const restLower = points.map((p) => lipSection(false, sOf(p), REST));
   /** Vertical shift of skin at height `h` above the mouth line (upper lip; mirrored for the lower). */
@@ -149,17 +170,17 @@ export function skinPart(material: Material, detail: number): Part {
         const weight = follow[i] as number;
         if (weight > 1e-3) {
           const s = sOf(rest);
-          const h = rest[1] - MOUTH_Y;
+          const h = rest[1] - FACE.mouthY;
           if (h >= 0) {
             const lip = lipSection(true, s, P);
             const lip0 = restUpper[i] as LipSection;
             p[0] += (lip.x - lip0.x) * weight;
             p[1] += verticalShift(
               h,
-              lip0.cy - lip0.rv - MOUTH_Y,
-              lip0.cy + lip0.rv - MOUTH_Y,
-              lip.cy - lip.rv - MOUTH_Y,
-              lip.cy + lip.rv - MOUTH_Y,
+              lip0.cy - lip0.rv - FACE.mouthY,
+              lip0.cy + lip0.rv - FACE.mouthY,
+              lip.cy - lip.rv - FACE.mouthY,
+              lip.cy + lip.rv - FACE.mouthY,
               weight,
             );
             p[2] += (lip.cz - lip0.cz) * weight;
@@ -169,10 +190,10 @@ export function skinPart(material: Material, detail: number): Part {
             p[0] += (lip.x - lip0.x) * weight;
             p[1] -= verticalShift(
               -h,
-              MOUTH_Y - lip0.cy - lip0.rv,
-              MOUTH_Y - lip0.cy + lip0.rv,
-              MOUTH_Y - lip.cy - lip.rv,
-              MOUTH_Y - lip.cy + lip.rv,
+              FACE.mouthY - lip0.cy - lip0.rv,
+              FACE.mouthY - lip0.cy + lip0.rv,
+              FACE.mouthY - lip.cy - lip.rv,
+              FACE.mouthY - lip.cy + lip.rv,
               weight,
             );
             p[2] += (lip.cz - lip0.cz) * weight;
@@ -188,8 +209,8 @@ export function skinPart(material: Material, detail: number): Part {
 
 /** The lips: two tubes (upper, lower) swept over {@link lipSection}, the upper with a cupid's bow. */
 export function lipsPart(material: Material, detail: number): Part {
-  const uSegments = Math.round(72 * detail);
-  const tSegments = Math.round(28 * detail);
+  const uSegments = Math.round(LIPS.segmentsAlong * detail);
+  const tSegments = Math.round(LIPS.segmentsAround * detail);
   const pieces = [true, false].map((upper) => {
     const { index, uv } = grid(uSegments, tSegments, () => [0, 0, 0]);
     return { upper, uv, index };
@@ -211,13 +232,15 @@ export function lipsPart(material: Material, detail: number): Part {
           const top = piece.upper ? Math.max(0, Math.sin(t)) : 0;
           // The cupid's bow: a dip at the middle of the upper lip's border between two peaks.
           const bow =
-            top * (0.007 * Math.exp(-(((Math.abs(s) - 0.16) / 0.1) ** 2)) - 0.006 * Math.exp(-((s / 0.07) ** 2)));
+            top *
+            (LIPS.bowPeak * Math.exp(-(((Math.abs(s) - LIPS.bowPeakAt) / LIPS.bowPeakWidth) ** 2)) -
+              LIPS.bowDip * Math.exp(-((s / LIPS.bowDipWidth) ** 2)));
           const p: Vec3 = [
             section.x,
             section.cy + section.rv * Math.sin(t) + bow,
             section.cz + section.rz * Math.cos(t),
           ];
-          if (!piece.upper) rotateJaw(p, P.jaw * lowerLipJawShare(s, MOUTH_Y));
+          if (!piece.upper) rotateJaw(p, P.jaw * lowerLipJawShare(s, FACE.mouthY));
           out.set(p, offset);
           offset += 3;
         }
@@ -230,35 +253,36 @@ export function lipsPart(material: Material, detail: number): Part {
 /** The teeth: rounded boxes on an upper and a lower arch behind the lips; the lower row follows the jaw. */
 export function teethPart(material: Material): Part {
   const pieces: { points: Vec3[]; index: number[] }[] = [];
-  const frontZ = restLipZ(0) - 0.045;
-  for (const upper of [true, false]) {
-    const count = 10;
-    const radius = upper ? 0.17 : 0.155;
-    const centreZ = frontZ - radius - (upper ? 0 : 0.008);
+  const frontZ = restLipZ(0) - TEETH.behindLips;
+  const power = TEETH.roundness;
+  for (const arch of [TEETH.upper, TEETH.lower]) {
+    const count = TEETH.count;
+    const radius = arch.radius;
+    const centreZ = frontZ - radius - arch.setBack;
     for (let tooth = 0; tooth < count; tooth++) {
-      const angle = ((tooth + 0.5) / count - 0.5) * 1.9;
-      const front = Math.abs(angle) < 0.4;
-      const halfWidth = front ? 0.021 : 0.018;
-      const height = (upper ? 0.072 : 0.05) - Math.abs(angle) * 0.01;
-      const top = upper ? MOUTH_Y + 0.074 : MOUTH_Y - 0.004;
-      const bottom = upper ? MOUTH_Y + 0.074 - height : MOUTH_Y - 0.004 - height;
+      const angle = ((tooth + 0.5) / count - 0.5) * TEETH.spread;
+      const front = Math.abs(angle) < TEETH.frontWithin;
+      const halfWidth = front ? TEETH.frontHalfWidth : TEETH.sideHalfWidth;
+      const height = arch.height - Math.abs(angle) * TEETH.shorterPerRadian;
+      const top = FACE.mouthY + arch.top;
+      const bottom = top - height;
       const cx = Math.sin(angle) * radius;
       const cz = centreZ + Math.cos(angle) * radius;
       // A rounded box (superellipsoid) per tooth, turned to face out of the arch.
-      const piece = grid(12, 8, (u, v) => {
+      const piece = grid(TEETH.segmentsU, TEETH.segmentsV, (u, v) => {
         const theta = u * Math.PI * 2;
         const phi = v * Math.PI;
-        const sign = (value: number, power: number) => Math.sign(value) * Math.abs(value) ** power;
-        const lx = halfWidth * sign(Math.sin(theta), 0.4) * sign(Math.sin(phi), 0.4);
-        const lz = 0.014 * sign(Math.cos(theta), 0.4) * sign(Math.sin(phi), 0.4);
-        const ly = (top + bottom) / 2 + ((top - bottom) / 2) * sign(Math.cos(phi), 0.4);
+        const sign = (value: number) => Math.sign(value) * Math.abs(value) ** power;
+        const lx = halfWidth * sign(Math.sin(theta)) * sign(Math.sin(phi));
+        const lz = TEETH.halfDepth * sign(Math.cos(theta)) * sign(Math.sin(phi));
+        const ly = (top + bottom) / 2 + ((top - bottom) / 2) * sign(Math.cos(phi));
         return [cx + lx * Math.cos(angle) + lz * Math.sin(angle), ly, cz - lx * Math.sin(angle) + lz * Math.cos(angle)];
       });
       pieces.push({ points: piece.points, index: piece.index });
     }
   }
   const { points, index } = merge(pieces);
-  return jawPart('teeth', material, points, index, (p) => (p[1] < MOUTH_Y ? 1 : 0));
+  return jawPart('teeth', material, points, index, (p) => (p[1] < FACE.mouthY ? 1 : 0));
 }
 
 /** The z of the lips' centre line at the middle of the mouth, at rest. */
@@ -266,9 +290,15 @@ export function lipsZ(): number {
   return restLipZ(0);
 }
 
+/** An ellipsoid of {@link TONGUE} or {@link MOUTH_INTERIOR}'s kind, placed behind the lips. */
+function mouthEllipsoid(shape: MouthEllipsoid): { points: Vec3[]; index: number[] } {
+  const centre: Vec3 = [0, FACE.mouthY - shape.below, lipsZ() - shape.behind];
+  return ellipsoidPoints(centre, shape.radii, shape.segments);
+}
+
 /** The tongue: an ellipsoid on the floor of the mouth that follows the jaw. */
 export function tonguePart(material: Material): Part {
-  const { points, index } = ellipsoidPoints([0, MOUTH_Y - 0.07, lipsZ() - 0.25], [0.11, 0.04, 0.15], 32);
+  const { points, index } = mouthEllipsoid(TONGUE);
   return jawPart('tongue', material, points, index, () => 1);
 }
 
@@ -278,6 +308,6 @@ export function tonguePart(material: Material): Part {
  * so it shows through the open lips and nowhere else.
  */
 export function buildMouthInterior(material: Material): Mesh {
-  const { points, index } = ellipsoidPoints([0, MOUTH_Y - 0.06, lipsZ() - 0.34], [0.31, 0.2, 0.27], 48);
+  const { points, index } = mouthEllipsoid(MOUTH_INTERIOR);
   return staticMesh('mouthInterior', material, points, index);
 }

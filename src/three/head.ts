@@ -11,7 +11,7 @@ import {
 import { buildBrow, buildEar, buildEye, buildHair, buildNeck } from './head-features.js';
 import { morphMeshes } from './head-morphs.js';
 import { buildMouthInterior, lipsPart, skinPart, teethPart, tonguePart } from './head-mouth.js';
-import type { MouthParameters } from './head-shapes.js';
+import { LIGHTS, MATERIALS, SWAY_PIVOT, type MouthParameters } from './head-shapes.js';
 import { IdleMotion, setLidsClosed } from './head-idle.js';
 
 /**
@@ -19,6 +19,17 @@ import { IdleMotion, setLidsClosed } from './head-idle.js';
  * asset). Every surface is a parametric grid; each morph target is the difference between the
  * grid at rest and the grid generated with one set of mouth parameters, so skin, lips, teeth,
  * tongue and mouth interior move together without sculpted data.
+ *
+ * This file is the public face (the options, the morph targets' mouth parameters, the head and
+ * its lights); the rest lives beside it, each file importing only those below it:
+ * - head-shapes.ts: every tuned number, one table per part (face layout, skull, nose and relief
+ *   bumps, jaw, skin, lips, teeth, tongue, eyes, brows, ears, hair, neck, materials, lights);
+ * - head-grid.ts: parametric grids, ellipsoids, plain meshes and their normals;
+ * - head-skull.ts: the skull surface with the facial relief, the jaw hinge and jaw weights;
+ * - head-mouth.ts: the parts the mouth moves (skin, lips, teeth, tongue) and the mouth interior;
+ * - head-features.ts: the parts it does not (hair, brows, ears, eyes, neck);
+ * - head-morphs.ts: morph-target baking;
+ * - head-idle.ts: the idle motion (blinks, gaze, sway) and its tuning.
  */
 
 /**
@@ -82,7 +93,10 @@ export interface HeadColours {
 
 /** Options of {@link createHead}. */
 export interface HeadOptions {
-  /** Surface detail, dimensionless: 1 gives about 40 000 vertices; default 1. Values below 0.5 make the lips coarse. */
+  /**
+   * Surface detail, dimensionless, 0.25–4: 1 gives about 55 000 vertices; default 1. Values below 0.5 make the lips
+   * coarse.
+   */
   detail?: number;
   /** Colours; defaults in {@link HeadColours}. */
   colours?: HeadColours;
@@ -123,27 +137,28 @@ export class LipSyncHead {
       throw new Error(`lipsync-live: head detail must be between 0.25 and 4, got ${String(options.detail)}`);
     }
     const colours = options.colours ?? {};
-    const skin = standard(colours.skin ?? '#d9a184', 0.62);
-    const lips = standard(colours.lips ?? '#b4545c', 0.42);
-    const hair = standard(colours.hair ?? '#3b2a20', 0.8);
-    const teeth = standard('#f2eee4', 0.3);
-    const tongue = standard('#a8464f', 0.5);
-    const interior = standard('#140405', 1, { side: BackSide });
-    const sclera = standard('#f4f1ec', 0.25);
-    const iris = standard(colours.iris ?? '#4f6f8f', 0.35);
-    const pupil = standard('#0b0b0d', 0.2);
+    const M = MATERIALS;
+    const skin = standard(colours.skin ?? M.skin.colour, M.skin.roughness);
+    const lips = standard(colours.lips ?? M.lips.colour, M.lips.roughness);
+    const hair = standard(colours.hair ?? M.hair.colour, M.hair.roughness);
+    const teeth = standard(M.teeth.colour, M.teeth.roughness);
+    const tongue = standard(M.tongue.colour, M.tongue.roughness);
+    const interior = standard(M.interior.colour, M.interior.roughness, { side: BackSide });
+    const sclera = standard(M.sclera.colour, M.sclera.roughness);
+    const iris = standard(colours.iris ?? M.iris.colour, M.iris.roughness);
+    const pupil = standard(M.pupil.colour, M.pupil.roughness);
     this.materials.push(skin, lips, hair, teeth, tongue, interior, sclera, iris, pupil);
 
     this.root = new Group();
     this.root.name = 'lipsync-live head';
     this.pivot = new Group();
     this.pivot.name = 'headPivot';
-    this.pivot.position.set(0, -0.75, -0.12);
+    this.pivot.position.set(0, SWAY_PIVOT.y, SWAY_PIVOT.z);
     this.root.add(this.pivot);
     const rig = { pivot: this.pivot, eyes: this.eyes, lids: this.lids };
     this.motion = new IdleMotion(rig, options.seed ?? 1, (amount) => this.setEyesClosed(amount));
     const head = new Group();
-    head.position.set(0, 0.75, 0.12);
+    head.position.set(0, -SWAY_PIVOT.y, -SWAY_PIVOT.z);
     this.pivot.add(head);
 
     this.morphMeshes = [skinPart(skin, detail), lipsPart(lips, detail), teethPart(teeth), tonguePart(tongue)].map(
@@ -206,13 +221,12 @@ export function createHead(options: HeadOptions = {}): LipSyncHead {
 export function createHeadLights(): Group {
   const lights = new Group();
   lights.name = 'lipsync-live head lights';
-  lights.add(new HemisphereLight(0xf2f5ff, 0x4a3a30, 1.1));
-  const key = new DirectionalLight(0xfff1e0, 2.2);
-  key.position.set(-2, 2.5, 4);
-  const fill = new DirectionalLight(0xe0ecff, 0.7);
-  fill.position.set(3, 0.5, 3);
-  const rim = new DirectionalLight(0xdde8ff, 1.2);
-  rim.position.set(0, 2, -4);
-  lights.add(key, fill, rim);
+  const { hemisphere, key, fill, rim } = LIGHTS;
+  lights.add(new HemisphereLight(hemisphere.sky, hemisphere.ground, hemisphere.intensity));
+  for (const light of [key, fill, rim]) {
+    const directional = new DirectionalLight(light.colour, light.intensity);
+    directional.position.set(...light.position);
+    lights.add(directional);
+  }
   return lights;
 }
