@@ -8,6 +8,7 @@ import {
   type Material,
   type Mesh,
 } from 'three';
+import { LipSyncError } from '../core/index.js';
 import { buildBrow, buildEar, buildEye, buildHair, buildNeck } from './head-features.js';
 import { morphMeshes } from './head-morphs.js';
 import { buildMouthInterior, lipsPart, skinPart, teethPart, tonguePart } from './head-mouth.js';
@@ -130,11 +131,14 @@ export class LipSyncHead {
   private readonly motion: IdleMotion;
   private readonly materials: Material[] = [];
 
-  /** @param options - Detail, colours and idle seed; see {@link HeadOptions}. */
+  /**
+   * @param options - Detail, colours and idle seed; see {@link HeadOptions}.
+   * @throws LipSyncError (`invalid-option`) when `detail` is not between 0.25 and 4.
+   */
   constructor(options: HeadOptions = {}) {
     const detail = options.detail ?? 1;
     if (!(detail >= 0.25 && detail <= 4)) {
-      throw new Error(`lipsync-live: head detail must be between 0.25 and 4, got ${String(options.detail)}`);
+      throw new LipSyncError(`head detail must be between 0.25 and 4, got ${String(options.detail)}`, 'invalid-option');
     }
     const colours = options.colours ?? {};
     const M = MATERIALS;
@@ -209,7 +213,11 @@ export class LipSyncHead {
   }
 }
 
-/** Creates the built-in head; see {@link LipSyncHead}. */
+/**
+ * Creates the built-in head; see {@link LipSyncHead}.
+ *
+ * @throws LipSyncError (`invalid-option`) when `options.detail` is not between 0.25 and 4.
+ */
 export function createHead(options: HeadOptions = {}): LipSyncHead {
   return new LipSyncHead(options);
 }

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import type { BufferAttribute, Mesh, Object3D } from 'three';
-import { rigChannels, type LipWeights } from '../../src/core/index.js';
+import { LipSyncError, rigChannels, type LipWeights } from '../../src/core/index.js';
 import {
   HEAD_MORPH_TARGET_NAMES,
   MorphTargetApplier,
@@ -162,6 +162,22 @@ describe('built-in head', () => {
 
   it('rejects an absurd detail with a prefixed message', () => {
     expect(() => createHead({ detail: 0 })).toThrow(/^lipsync-live: head detail must be between 0.25 and 4, got 0/);
+  });
+
+  it('throws a LipSyncError with code invalid-option for a detail outside 0.25–4', () => {
+    for (const detail of [0, 0.2, 4.5, Number.NaN, -1, Number.POSITIVE_INFINITY]) {
+      let thrown: unknown;
+      try {
+        createHead({ detail });
+      } catch (error) {
+        thrown = error;
+      }
+      expect(thrown, `detail ${detail}`).toBeInstanceOf(LipSyncError);
+      expect((thrown as LipSyncError).code).toBe('invalid-option');
+      expect((thrown as LipSyncError).message).toBe(
+        `lipsync-live: head detail must be between 0.25 and 4, got ${String(detail)}`,
+      );
+    }
   });
 });
 
