@@ -5,6 +5,7 @@ import { existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { chromium, type Browser as PlaywrightBrowser } from 'playwright-core';
 import { CHROMIUM_ARGS, CHROMIUM_PATH, REPO_ROOT } from '../helpers/browser.js';
+import { launchFirefox } from '../helpers/firefox.js';
 
 export type EngineName = 'chromium' | 'firefox';
 
@@ -83,21 +84,6 @@ export async function launchChromiumEngine(): Promise<Engine> {
   };
 }
 
-/** What the consumer test uses of test/helpers/firefox.ts. */
-interface FirefoxHelper {
-  launchFirefox(
-    prefs?: Record<string, unknown>,
-    options?: { env?: Record<string, string | undefined> },
-  ): Promise<import('puppeteer-core').Browser>;
-}
-
-/** test/helpers/firefox.ts, or null while it does not exist. */
-export async function firefoxHelper(): Promise<FirefoxHelper | null> {
-  const path = join(REPO_ROOT, 'test/helpers/firefox.ts');
-  if (!existsSync(path)) return null;
-  return (await import(/* @vite-ignore */ path)) as FirefoxHelper;
-}
-
 /**
  * An X display for Firefox. Headless Firefox renders WebGL only through a GL driver it reaches over X (Mesa's
  * llvmpipe here); with no display it has no WebGL at all ("Exhausted GL driver options") and three.js cannot draw.
@@ -143,8 +129,8 @@ export async function virtualDisplay(): Promise<{ display: string; close(): Prom
  * Firefox ESR through the project's helper (PulseAudio null sink, WebDriver BiDi), on `display`, with Firefox's own
  * autoplay policy (the helper's autoplay preferences removed).
  */
-export async function launchFirefoxEngine(helper: FirefoxHelper, display: string): Promise<Engine> {
-  const browser = await helper.launchFirefox(
+export async function launchFirefoxEngine(display: string): Promise<Engine> {
+  const browser = await launchFirefox(
     {
       'media.autoplay.default': undefined,
       'media.autoplay.blocking_policy': undefined,

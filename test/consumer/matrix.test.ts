@@ -8,7 +8,6 @@ import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import {
   SPEECH_WAV,
-  firefoxHelper,
   launchChromiumEngine,
   launchFirefoxEngine,
   virtualDisplay,
@@ -16,7 +15,15 @@ import {
   type Engine,
   type EngineName,
 } from './engines.js';
-import { packRepository, run, scratchProject, serveDirectory, startViteDev, type StaticServer } from './scratch.js';
+import {
+  lockedVersion,
+  packRepository,
+  run,
+  scratchProject,
+  serveDirectory,
+  startViteDev,
+  type StaticServer,
+} from './scratch.js';
 
 interface Scenario {
   /** e.g. `live-three, Vite dev`. */
@@ -135,7 +142,7 @@ beforeAll(async () => {
       // esbuild instead of Vite, as an esbuild user's project would have it.
       scratchProject('live-three', join(scratch, 'esbuild'), tarball, {
         production: true,
-        extra: { esbuild: '^0.28.2' },
+        extra: { esbuild: `^${lockedVersion('esbuild')}` },
       }),
       // No bundler at all: the example's dependencies only (lipsync-live, three).
       scratchProject('live-three', join(scratch, 'importmap'), tarball, { production: true }),
@@ -265,10 +272,8 @@ const engines: {
   {
     name: 'firefox',
     launch: async () => {
-      const helper = await firefoxHelper();
-      if (!helper) throw new Error('test/helpers/firefox.ts is missing');
       const display = await virtualDisplay();
-      const engine = await launchFirefoxEngine(helper, display.display);
+      const engine = await launchFirefoxEngine(display.display);
       const speech = readFileSync(SPEECH_WAV).toString('base64');
       return {
         engine,
