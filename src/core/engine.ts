@@ -1,7 +1,7 @@
 import { LipSyncError } from './errors.js';
 import { PaperModel } from './paper-model.js';
 import { DefaultModel } from './default-model.js';
-import { assertSampleRate, resolveOptions, type LipSyncOptions, type ResolvedOptions } from './options.js';
+import { assertSampleRate, mergeOptions, resolveOptions, type LipSyncOptions, type ResolvedOptions } from './options.js';
 import type { LipWeights } from './rules.js';
 
 /**
@@ -112,24 +112,7 @@ export class LipSyncEngine {
    */
   setOptions(changes: LipSyncOptions): void {
     const current = this.resolved;
-    const base: LipSyncOptions =
-      changes.preset !== undefined && changes.preset !== current.preset
-        ? {}
-        : {
-            preset: current.preset,
-            sensitivity: current.sensitivity,
-            smoothing: current.smoothing,
-            vocalTract: current.vocalTract,
-            fftSize: current.fftSize,
-            bandEdges: current.bandEdges,
-            includeEnergies: current.includeEnergies,
-            includeSpectrum: current.includeSpectrum,
-            ...(current.hopSize !== null ? { hopSize: current.hopSize } : { frameRate: current.frameRate as number }),
-          };
-    const merged: LipSyncOptions = { ...base, ...changes };
-    if (changes.hopSize !== undefined) delete merged.frameRate;
-    if (changes.frameRate !== undefined) delete merged.hopSize;
-    const next = resolveOptions(merged);
+    const next = mergeOptions(current, changes);
     const rebuild =
       next.model !== current.model ||
       next.fftSize !== current.fftSize ||

@@ -161,3 +161,34 @@ export const MAX_SAMPLE_RATE = 768000;
 export function assertSampleRate(sampleRate: number): void {
   finiteInRange('sampleRate', sampleRate, MIN_SAMPLE_RATE, MAX_SAMPLE_RATE, ' Hz');
 }
+
+/**
+ * The options that follow from changing `changes` on top of `current`, as {@link LipSyncEngine.setOptions} applies
+ * them: options not named keep their current values, unless `preset` names another preset, in which case unnamed
+ * ones take the new preset's values; a new `hopSize` replaces `frameRate` and vice versa.
+ *
+ * @param current - The options in force.
+ * @param changes - The options to change.
+ * @returns Complete, validated options.
+ * @throws {@link LipSyncError} naming the first invalid field (nothing is changed).
+ */
+export function mergeOptions(current: ResolvedOptions, changes: LipSyncOptions): ResolvedOptions {
+  const base: LipSyncOptions =
+    changes.preset !== undefined && changes.preset !== current.preset
+      ? {}
+      : {
+          preset: current.preset,
+          sensitivity: current.sensitivity,
+          smoothing: current.smoothing,
+          vocalTract: current.vocalTract,
+          fftSize: current.fftSize,
+          bandEdges: current.bandEdges,
+          includeEnergies: current.includeEnergies,
+          includeSpectrum: current.includeSpectrum,
+          ...(current.hopSize !== null ? { hopSize: current.hopSize } : { frameRate: current.frameRate as number }),
+        };
+  const merged: LipSyncOptions = { ...base, ...changes };
+  if (changes.hopSize !== undefined) delete merged.frameRate;
+  if (changes.frameRate !== undefined) delete merged.hopSize;
+  return resolveOptions(merged);
+}

@@ -1,30 +1,22 @@
-import { LipSyncEngine } from '../core/engine.js';
-import { applySensitivity, bandEnergies } from '../core/bands.js';
-import { paperBandBins } from '../core/paper-model.js';
-import { paperRules, type LipWeights } from '../core/rules.js';
-import { assertSampleRate, resolveOptions, type LipSyncOptions, type ResolvedOptions } from '../core/options.js';
+import {
+  mergeOptions,
+  resolveOptions,
+  assertSampleRate,
+  type LipSyncOptions,
+  type ResolvedOptions,
+} from '../core/options.js';
+import type { LipWeights } from '../core/rules.js';
 import { LipSyncError } from '../core/errors.js';
 import { DEFAULT_PRESET, PRESETS } from '../core/presets.js';
 import { LipSyncWebError, type WebErrorCode } from './errors.js';
 import { TypedEmitter, type Unsubscribe } from './events.js';
 import { describeAutoplay, isOfflineContext } from './autoplay.js';
 import { loadLipSyncWorklet } from './worklet-loader.js';
-import {
-  FRAME_HEADER,
-  PROCESSOR_NAME,
-  SHARED_BYTES,
-  SHARED_CAPACITY,
-  SHARED_HEADER_INTS,
-  type FromProcessor,
-  type ProcessorConfig,
-  type ToProcessor,
-} from './protocol.js';
+import type { FrameBackend, FrameSink, FrameTransport, LipSyncBackend } from './backends/frame-backend.js';
+import { WorkletBackend } from './backends/worklet-backend.js';
+import { AnalyserBackend } from './backends/analyser-backend.js';
 
-/** Where the analysis runs: `worklet` on the render thread (default), `analyser` through an AnalyserNode (the paper's path). */
-export type LipSyncBackend = 'worklet' | 'analyser';
-
-/** How worklet frames reach the main thread. */
-export type FrameTransport = 'message' | 'shared';
+export type { FrameTransport, LipSyncBackend } from './backends/frame-backend.js';
 
 /**
  * The node's state, for the UI:
@@ -123,44 +115,40 @@ function restFrame(): WebLipSyncFrame {
  * A live lip-sync analysis node. Connect any AudioNode into {@link LipSyncNode.input}
  * (or use a `connect…` helper), read {@link LipSyncNode.weights} in your render loop, or
  * subscribe to `frame` events. Created by {@link createLipSync}.
+ *
+ * The node keeps state, sources, errors and events; the analysis itself is a {@link FrameBackend}
+ * (`backends/worklet-backend.ts` on the render thread, `backends/analyser-backend.ts` through an AnalyserNode).
  */
 export class LipSyncNode {
   /** The context the node lives in (never created by the library). */
   readonly context: BaseAudioContext;
   /** Connect sources here. A unity GainNode, so the backend can change behind it. */
   readonly input: GainNode;
-  private backendName: LipSyncBackend;
   private readonly emitter = new TypedEmitter<LipSyncEvents>();
-  private readonly shadow: LipSyncEngine;
+  private readonly backendImpl: FrameBackend;
+  private resolved: ResolvedOptions;
   private hopFromUser: boolean;
   private readonly latest: WebLipSyncFrame = restFrame();
   private currentState: LipSyncState;
   private error: LipSyncWebError | null = null;
   private readonly sources = new Set<AttachedSource>();
-  private readonly silenceTimeout: number;
   private readonly onContextState = () => this.refreshState();
-  private worklet: AudioWorkletNode | null = null;
-  private sharedInts: Int32Array | null = null;
-  private sharedFrames: Float64Array | null = null;
-  private sharedRead = 0;
-  private analyser: AnalyserNode | null = null;
-  private spectrumData: Float32Array<ArrayBuffer> | null = null;
-  private timeData: Float32Array<ArrayBuffer> | null = null;
-  private processed: Float64Array | null = null;
-  private bins: Int32Array | null = null;
-  private energies: Float64Array | null = null;
-  private analyserOrigin = -1;
-  private lastRead = -1;
-  private zeroSince = -1;
   private silentReported = false;
   private animationHandle = 0;
   private readonly animate = () => this.onAnimationFrame();
-  private readMode: 'animation-frame' | 'manual';
-  private disposedAck: Promise<void> = Promise.resolve();
-  private resolveDisposed: (() => void) | null = null;
+  private disposedAck: Promise<void> | null = null;
   private endedSources = false;
   private readonly pendingErrors: { error: LipSyncWebError; warnIfUnheard: boolean }[] = [];
   private pendingTimer: ReturnType<typeof setTimeout> | null = null;
+  private readonly sink: FrameSink = {
+    frame: () => {
+      if (this.currentState === 'disposed' || this.endedSources) return;
+      if (this.emitter.listenerCount('frame') > 0) this.emitter.emit('frame', this.copyLatest());
+      this.checkSources(); // a track stopped by code fires no 'ended' event: its readyState is checked per frame
+    },
+    silence: (silent) => this.onSilence(silent),
+    error: (error) => this.report(error),
+  };
 
   /** @internal Use {@link createLipSync}. */
   constructor(context: BaseAudioContext, options: CreateLipSyncOptions, fallback: LipSyncWebError | null) {
@@ -191,18 +179,32 @@ export class LipSyncNode {
         }
       }
     }
-    this.shadow = new LipSyncEngine(context.sampleRate, core);
-    this.backendName = backend;
-    this.silenceTimeout = options.silenceTimeout ?? DEFAULT_SILENCE_TIMEOUT;
+    this.resolved = resolveOptions(core);
+    const silenceSeconds = options.silenceTimeout ?? DEFAULT_SILENCE_TIMEOUT;
     const realtime = !isOfflineContext(context) && typeof requestAnimationFrame === 'function';
-    this.readMode = options.readMode ?? (realtime ? 'animation-frame' : 'manual');
     for (const key of Object.keys(options.listeners ?? {}) as (keyof LipSyncEvents)[]) {
       const listener = options.listeners?.[key];
       if (listener) this.emitter.on(key, listener as (value: unknown) => void);
     }
     this.input = context.createGain();
-    if (backend === 'worklet') this.startWorklet(options, core);
-    else this.startAnalyser();
+    this.backendImpl =
+      backend === 'worklet'
+        ? new WorkletBackend(
+            context,
+            this.input,
+            { options: core, resolved: this.resolved, silenceSeconds, transport: options.transport ?? 'auto' },
+            this.latest,
+            this.sink,
+          )
+        : new AnalyserBackend(
+            context,
+            this.input,
+            this.resolved,
+            silenceSeconds,
+            options.readMode ?? (realtime ? 'animation-frame' : 'manual'),
+            this.latest,
+            this.sink,
+          );
     context.addEventListener('statechange', this.onContextState);
     this.currentState = this.deriveState();
     // Errors known at creation are emitted on the next task: `await createLipSync()` resolves first, so listeners
@@ -214,13 +216,12 @@ export class LipSyncNode {
 
   /** The backend actually running (after any fallback). */
   get backend(): LipSyncBackend {
-    return this.backendName;
+    return this.backendImpl.name;
   }
 
   /** How frames reach the main thread: `shared` (SharedArrayBuffer), `message`, or `null` for the analyser backend. */
   get transport(): FrameTransport | null {
-    if (!this.worklet) return null;
-    return this.sharedInts ? 'shared' : 'message';
+    return this.backendImpl.workletNode ? this.backendImpl.transport : null;
   }
 
   /**
@@ -228,13 +229,13 @@ export class LipSyncNode {
    * read its fields, do not keep it. All weights are 0 (rest) before the first frame and after a source ends.
    */
   get weights(): Readonly<WebLipSyncFrame> {
-    if (this.sharedInts) this.readSharedLatest();
+    if (!this.endedSources) this.backendImpl.refreshLatest();
     return this.latest;
   }
 
   /** The engine options in force, resolved against the preset. */
   get options(): ResolvedOptions {
-    return this.shadow.options;
+    return this.resolved;
   }
 
   /** The state for the UI. */
@@ -249,18 +250,18 @@ export class LipSyncNode {
 
   /** The AudioWorkletNode of the worklet backend (for inspection), else null. */
   get workletNode(): AudioWorkletNode | null {
-    return this.worklet;
+    return this.backendImpl.workletNode;
   }
 
   /** The AnalyserNode of the analyser backend, else null. */
   get analyserNode(): AnalyserNode | null {
-    return this.analyser;
+    return this.backendImpl.analyserNode;
   }
 
   /**
    * Subscribes to an event.
    *
-   * @param type - `frame`, `state` or `error`.
+   * @param type - `frame`, `state`, `error` or `cleared`.
    * @param listener - Receives the event's value.
    * @returns A function that unsubscribes.
    */
@@ -281,17 +282,18 @@ export class LipSyncNode {
   setOptions(changes: LipSyncOptions): void {
     this.assertLive();
     const next: LipSyncOptions = { ...changes };
-    if (next.preset !== undefined && !this.worklet && PRESETS[next.preset]?.model !== 'paper') {
+    const worklet = this.backendImpl.name === 'worklet';
+    if (next.preset !== undefined && !worklet && PRESETS[next.preset]?.model !== 'paper') {
       throw new LipSyncWebError(
         `the analyser backend runs only the paper model; preset "${String(next.preset)}" needs the worklet backend`,
         'not-supported',
       );
     }
     if (next.hopSize !== undefined || next.frameRate !== undefined) this.hopFromUser = true;
-    else if (next.preset !== undefined && this.worklet && !this.hopFromUser) next.hopSize = DEFAULT_WORKLET_HOP;
-    this.shadow.setOptions(next);
-    if (this.worklet) this.post({ type: 'options', options: next });
-    else this.configureAnalyser();
+    else if (next.preset !== undefined && worklet && !this.hopFromUser) next.hopSize = DEFAULT_WORKLET_HOP;
+    const resolved = mergeOptions(this.resolved, next);
+    this.backendImpl.setOptions(next, resolved);
+    this.resolved = resolved;
   }
 
   /**
@@ -302,8 +304,7 @@ export class LipSyncNode {
    */
   update(): Readonly<WebLipSyncFrame> {
     if (this.currentState === 'disposed') return this.latest;
-    if (this.analyser) this.readAnalyser();
-    else if (this.sharedInts) this.drainShared();
+    this.backendImpl.poll();
     this.checkSources();
     return this.latest;
   }
@@ -311,8 +312,7 @@ export class LipSyncNode {
   /** Forgets the analysis state (smoothing, history); weights go to rest. */
   reset(): void {
     this.assertLive();
-    if (this.worklet) this.post({ type: 'reset' });
-    if (this.analyser) this.startAnalyser();
+    this.backendImpl.reset();
     this.rest();
   }
 
@@ -323,7 +323,7 @@ export class LipSyncNode {
    * confirmed it stopped (at once for the analyser backend or a closed context).
    */
   dispose(): Promise<void> {
-    if (this.currentState === 'disposed') return this.disposedAck;
+    if (this.disposedAck) return this.disposedAck;
     for (const source of [...this.sources]) source.dispose();
     this.sources.clear();
     this.context.removeEventListener('statechange', this.onContextState);
@@ -332,9 +332,8 @@ export class LipSyncNode {
     if (this.pendingTimer !== null) clearTimeout(this.pendingTimer);
     this.pendingTimer = null;
     this.pendingErrors.length = 0;
+    this.disposedAck = this.backendImpl.dispose();
     this.input.disconnect();
-    this.stopWorklet();
-    this.stopAnalyser();
     this.setState('disposed');
     this.emitter.clear();
     return this.disposedAck;
@@ -350,8 +349,7 @@ export class LipSyncNode {
     this.watchSilenceAfresh();
     if (this.endedSources) {
       this.endedSources = false;
-      if (this.worklet) this.post({ type: 'resume' });
-      if (this.analyser) this.analyserOrigin = -1;
+      this.backendImpl.resume();
       this.refreshState();
     }
     return () => {
@@ -361,123 +359,12 @@ export class LipSyncNode {
 
   /** Silence is judged from now on: zeros from before a source was attached say nothing about it. */
   private watchSilenceAfresh(): void {
-    this.post({ type: 'watch-silence' });
-    this.zeroSince = -1;
+    this.backendImpl.watchSilence();
     if (this.silentReported) this.onSilence(false);
   }
 
   private assertLive(): void {
     if (this.currentState === 'disposed') throw new LipSyncError('this lip-sync node was disposed', 'disposed');
-  }
-
-  private post(message: ToProcessor): void {
-    this.worklet?.port.postMessage(message);
-  }
-
-  private startWorklet(options: CreateLipSyncOptions, core: LipSyncOptions): void {
-    // An offline context renders faster than real time and would overrun the shared ring between main-thread reads.
-    const wantShared =
-      options.transport === 'shared' ||
-      ((options.transport ?? 'auto') === 'auto' &&
-        !isOfflineContext(this.context) &&
-        (globalThis as { crossOriginIsolated?: boolean }).crossOriginIsolated === true);
-    const canShare = typeof SharedArrayBuffer === 'function' && !core.includeEnergies && !core.includeSpectrum;
-    if (options.transport === 'shared' && !canShare) {
-      throw new LipSyncWebError(
-        'transport "shared" needs a cross-origin isolated page (COOP/COEP headers) and no energies or spectrum',
-        'not-supported',
-      );
-    }
-    const shared = wantShared && canShare ? new SharedArrayBuffer(SHARED_BYTES) : null;
-    const config: ProcessorConfig = { options: core, silenceSeconds: this.silenceTimeout, shared };
-    const node = new AudioWorkletNode(this.context, PROCESSOR_NAME, {
-      numberOfInputs: 1,
-      numberOfOutputs: 0,
-      channelCount: 1,
-      channelCountMode: 'explicit',
-      channelInterpretation: 'speakers',
-      processorOptions: config,
-    });
-    if (shared) {
-      this.sharedInts = new Int32Array(shared, 0, SHARED_HEADER_INTS);
-      this.sharedFrames = new Float64Array(shared, SHARED_HEADER_INTS * 4, SHARED_CAPACITY * FRAME_HEADER);
-    }
-    node.port.onmessage = (event: MessageEvent<FromProcessor>) => this.receive(event.data);
-    node.onprocessorerror = () => {
-      this.report(
-        new LipSyncWebError(
-          'the lip-sync processor crashed on the audio thread; frames stopped',
-          'worklet-unavailable',
-        ),
-      );
-    };
-    this.disposedAck = new Promise<void>((resolve) => {
-      this.resolveDisposed = resolve;
-    });
-    this.input.connect(node);
-    this.worklet = node;
-  }
-
-  private stopWorklet(): void {
-    const node = this.worklet;
-    if (!node) return;
-    if (this.context.state === 'closed') this.finishWorkletStop();
-    else node.port.postMessage({ type: 'dispose' } satisfies ToProcessor);
-    node.onprocessorerror = null;
-    node.disconnect();
-    this.sharedInts = null;
-    this.sharedFrames = null;
-  }
-
-  private finishWorkletStop(): void {
-    const node = this.worklet;
-    if (node) {
-      node.port.onmessage = null;
-      node.port.close();
-    }
-    this.worklet = null;
-    this.resolveDisposed?.();
-    this.resolveDisposed = null;
-  }
-
-  private receive(message: FromProcessor): void {
-    switch (message.type) {
-      case 'frames':
-        this.acceptFrames(message.data, message.stride, message.energies, message.spectrum);
-        this.checkSources();
-        break;
-      case 'input':
-        this.onSilence(message.silent);
-        break;
-      case 'error':
-        this.report(new LipSyncWebError(message.message.replace(/^lipsync-live: /, ''), 'not-supported'));
-        break;
-      case 'disposed':
-        this.finishWorkletStop();
-        break;
-    }
-  }
-
-  private acceptFrames(data: Float64Array, stride: number, energies: number, spectrum: number): void {
-    if (this.currentState === 'disposed' || this.endedSources) return;
-    const listening = this.emitter.listenerCount('frame') > 0;
-    for (let at = 0; at + stride <= data.length; at += stride) {
-      this.writeLatest(data, at);
-      if (energies > 0) this.latest.energies = data.subarray(at + FRAME_HEADER, at + FRAME_HEADER + energies);
-      else delete this.latest.energies;
-      if (spectrum > 0) this.latest.spectrum = data.subarray(at + FRAME_HEADER + energies, at + stride);
-      else delete this.latest.spectrum;
-      if (listening) this.emitter.emit('frame', this.copyLatest());
-    }
-  }
-
-  private writeLatest(data: Float64Array, at: number): void {
-    const latest = this.latest;
-    latest.time = data[at] as number;
-    latest.contextTime = data[at + 1] as number;
-    latest.kiss = data[at + 2] as number;
-    latest.lipsClosed = data[at + 3] as number;
-    latest.mouthOpen = data[at + 4] as number;
   }
 
   private copyLatest(): WebLipSyncFrame {
@@ -492,122 +379,6 @@ export class LipSyncNode {
     if (latest.energies) frame.energies = latest.energies.slice();
     if (latest.spectrum) frame.spectrum = latest.spectrum.slice();
     return frame;
-  }
-
-  private readSharedLatest(): void {
-    const ints = this.sharedInts;
-    const frames = this.sharedFrames;
-    if (!ints || !frames || this.endedSources) return;
-    const written = Atomics.load(ints, 0);
-    if (written === 0) return;
-    this.writeLatest(frames, ((written - 1) % SHARED_CAPACITY) * FRAME_HEADER);
-  }
-
-  private drainShared(): void {
-    const ints = this.sharedInts;
-    const frames = this.sharedFrames;
-    if (!ints || !frames) return;
-    const written = Atomics.load(ints, 0);
-    if (this.endedSources) {
-      this.sharedRead = written;
-      return;
-    }
-    const listening = this.emitter.listenerCount('frame') > 0;
-    // Frames older than the ring's capacity were overwritten; skip them rather than read torn data.
-    let next = Math.max(this.sharedRead, written - SHARED_CAPACITY + 1);
-    for (; next < written; next++) {
-      this.writeLatest(frames, (next % SHARED_CAPACITY) * FRAME_HEADER);
-      if (listening) this.emitter.emit('frame', this.copyLatest());
-    }
-    this.sharedRead = written;
-  }
-
-  private startAnalyser(): void {
-    this.stopAnalyser();
-    const analyser = this.context.createAnalyser();
-    analyser.channelCount = 1;
-    analyser.channelCountMode = 'explicit';
-    this.analyser = analyser;
-    this.analyserOrigin = -1;
-    this.lastRead = -1;
-    this.configureAnalyser();
-    this.input.connect(analyser);
-  }
-
-  private configureAnalyser(): void {
-    const analyser = this.analyser;
-    if (!analyser) return;
-    const options = this.shadow.options;
-    if (options.model !== 'paper') {
-      throw new LipSyncWebError(
-        `the analyser backend runs only the paper model (preset "${options.preset}")`,
-        'not-supported',
-      );
-    }
-    analyser.fftSize = options.fftSize;
-    analyser.smoothingTimeConstant = options.smoothing;
-    const bins = options.fftSize >> 1;
-    if (this.spectrumData?.length !== bins) {
-      this.spectrumData = new Float32Array(bins);
-      this.processed = new Float64Array(bins);
-      this.timeData = new Float32Array(options.fftSize);
-    }
-    if (this.energies?.length !== options.bandEdges.length - 1) {
-      this.energies = new Float64Array(options.bandEdges.length - 1);
-      this.bins = new Int32Array(options.bandEdges.length);
-    }
-    paperBandBins(options, this.context.sampleRate, this.bins as Int32Array);
-  }
-
-  private stopAnalyser(): void {
-    this.analyser?.disconnect();
-    this.analyser = null;
-  }
-
-  private readAnalyser(): void {
-    const analyser = this.analyser;
-    if (!analyser || this.endedSources) return;
-    const now = this.context.currentTime;
-    // The spec computes at most once per render quantum; a second read at the same time would smooth twice in our model.
-    if (now === this.lastRead) return;
-    this.lastRead = now;
-    if (this.analyserOrigin < 0) this.analyserOrigin = now;
-    const spectrum = this.spectrumData as Float32Array<ArrayBuffer>;
-    const processed = this.processed as Float64Array;
-    const energies = this.energies as Float64Array;
-    const options = this.shadow.options;
-    analyser.getFloatFrequencyData(spectrum);
-    applySensitivity(spectrum, options.sensitivity, processed);
-    bandEnergies(processed, this.bins as Int32Array, energies);
-    const latest = this.latest;
-    paperRules(energies, latest);
-    latest.time = now - this.analyserOrigin;
-    latest.contextTime = now;
-    if (options.includeEnergies) latest.energies = energies;
-    else delete latest.energies;
-    if (options.includeSpectrum) latest.spectrum = processed;
-    else delete latest.spectrum;
-    if (this.silenceTimeout > 0) this.trackAnalyserSilence(now);
-    if (this.emitter.listenerCount('frame') > 0) this.emitter.emit('frame', this.copyLatest());
-  }
-
-  private trackAnalyserSilence(now: number): void {
-    const time = this.timeData as Float32Array<ArrayBuffer>;
-    (this.analyser as AnalyserNode).getFloatTimeDomainData(time);
-    let zero = true;
-    for (let i = 0; i < time.length; i++) {
-      if (time[i] !== 0) {
-        zero = false;
-        break;
-      }
-    }
-    if (!zero) {
-      this.zeroSince = -1;
-      if (this.silentReported) this.onSilence(false);
-      return;
-    }
-    if (this.zeroSince < 0) this.zeroSince = now;
-    if (!this.silentReported && now - this.zeroSince >= this.silenceTimeout) this.onSilence(true);
   }
 
   /**
@@ -659,7 +430,7 @@ export class LipSyncNode {
     this.report(error);
     if (this.sources.size > 0) return;
     this.endedSources = true;
-    if (this.worklet) this.post({ type: 'pause' });
+    this.backendImpl.pause();
     this.rest();
     this.refreshState();
   }
@@ -669,16 +440,14 @@ export class LipSyncNode {
     latest.kiss = 0;
     latest.lipsClosed = 0;
     latest.mouthOpen = 0;
-    if (this.sharedInts) this.sharedRead = Atomics.load(this.sharedInts, 0);
+    this.backendImpl.discardPending();
   }
 
   private scheduleAnimation(): void {
     if (this.animationHandle || this.currentState === 'disposed') return;
     if (typeof requestAnimationFrame !== 'function') return;
-    const needsLoop =
-      (this.analyser !== null && this.readMode === 'animation-frame') ||
-      (this.sharedInts !== null && this.emitter.listenerCount('frame') > 0);
-    if (needsLoop) this.animationHandle = requestAnimationFrame(this.animate);
+    if (this.backendImpl.needsAnimationFrames(this.emitter.listenerCount('frame') > 0))
+      this.animationHandle = requestAnimationFrame(this.animate);
   }
 
   private onAnimationFrame(): void {

@@ -17,6 +17,7 @@ import {
   type ProcessorConfig,
   type ToProcessor,
 } from './protocol.js';
+import { ZeroRunDetector } from './silence.js';
 
 interface WorkletProcessor {
   readonly port: MessagePort;
@@ -35,15 +36,13 @@ declare const renderQuantumSize: number | undefined;
 
 class LipSyncProcessor extends AudioWorkletProcessor {
   private readonly engine: LipSyncEngine;
-  private readonly silenceSamples: number;
+  private readonly silence: ZeroRunDetector;
   private readonly sharedInts: Int32Array | null;
   private readonly sharedFrames: Float64Array | null;
   private originFrame = -1;
   private expectedFrame = -1;
   private quanta = 0;
   private discontinuities = 0;
-  private zeroRun = 0;
-  private reportedSilent = false;
   private paused = false;
   private disposed = false;
   private batch = new Float64Array(0);
@@ -58,7 +57,7 @@ class LipSyncProcessor extends AudioWorkletProcessor {
     super();
     const config = init.processorOptions;
     this.engine = new LipSyncEngine(sampleRate, config.options);
-    this.silenceSamples = Math.round(config.silenceSeconds * sampleRate);
+    this.silence = new ZeroRunDetector(Math.round(config.silenceSeconds * sampleRate));
     this.sharedInts = config.shared ? new Int32Array(config.shared, 0, SHARED_HEADER_INTS) : null;
     this.sharedFrames = config.shared
       ? new Float64Array(config.shared, SHARED_HEADER_INTS * 4, SHARED_CAPACITY * FRAME_HEADER)
@@ -85,8 +84,7 @@ class LipSyncProcessor extends AudioWorkletProcessor {
           this.originFrame = -1;
           break;
         case 'watch-silence':
-          this.zeroRun = 0;
-          this.reportedSilent = false;
+          this.silence.restart();
           break;
         case 'dispose':
           this.disposed = true;
@@ -118,34 +116,12 @@ class LipSyncProcessor extends AudioWorkletProcessor {
     if (currentFrame !== this.expectedFrame) this.discontinuities++;
     this.expectedFrame = currentFrame + block.length;
     this.quanta++;
-    if (this.silenceSamples > 0) this.trackSilence(block);
+    const silent = this.silence.push(block);
+    if (silent !== null) this.send({ type: 'input', silent, contextTime: currentFrame / sampleRate });
     this.prepareBatch(block.length);
     this.engine.push(block, this.collect);
     this.flush();
     return true;
-  }
-
-  private trackSilence(block: Float32Array): void {
-    let zero = true;
-    for (let i = 0; i < block.length; i++) {
-      if (block[i] !== 0) {
-        zero = false;
-        break;
-      }
-    }
-    if (zero) {
-      this.zeroRun += block.length;
-      if (!this.reportedSilent && this.zeroRun >= this.silenceSamples) {
-        this.reportedSilent = true;
-        this.send({ type: 'input', silent: true, contextTime: currentFrame / sampleRate });
-      }
-    } else {
-      this.zeroRun = 0;
-      if (this.reportedSilent) {
-        this.reportedSilent = false;
-        this.send({ type: 'input', silent: false, contextTime: currentFrame / sampleRate });
-      }
-    }
   }
 
   private prepareBatch(quantum: number): void {
