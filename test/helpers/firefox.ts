@@ -6,7 +6,7 @@
  * content process. A headless machine has no sound card, so every launch first makes sure a PulseAudio server
  * runs with a null sink (`module-null-sink`, audio goes nowhere) as its default sink.
  */
-import { execFileSync, spawnSync } from 'node:child_process';
+import { execFileSync, spawn, spawnSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import puppeteer, { type Browser, type LaunchOptions } from 'puppeteer-core';
 
@@ -113,4 +113,71 @@ export async function launchFirefox(
     extraPrefsFirefox: merged,
     ...options,
   });
+}
+
+/** A PulseAudio source that plays samples in a loop, for Firefox to open as a microphone. */
+export interface PulseMicrophone {
+  /** The label Firefox gives the device (`Monitor of …`). */
+  readonly label: string;
+  /** Stops the playback (the sink stays loaded for the next test file). */
+  stop(): Promise<void>;
+}
+
+/**
+ * Plays mono float `samples` in a loop into a null sink of its own, `sinkName`, whose monitor Firefox lists as an
+ * input device (with `media.navigator.streams.fake` off): a microphone that hears a file through Firefox's real
+ * capture path (cubeb, PulseAudio, resampling), as Chromium's `--use-file-for-fake-audio-capture` does for it.
+ * Playback is `pacat` fed in real time from here, so it starts and stops with the test.
+ */
+export function playIntoPulseMicrophone(
+  samples: Float32Array,
+  sampleRate: number,
+  sinkName = 'lipsync_speech',
+): PulseMicrophone {
+  ensurePulseAudioSink();
+  const description = `lipsync-live-${sinkName}`;
+  const sinks = run('pactl', ['list', 'short', 'sinks'])
+    .out.split('\n')
+    .map((line) => line.split('\t')[1]);
+  if (!sinks.includes(sinkName)) {
+    const loaded = run('pactl', [
+      'load-module',
+      'module-null-sink',
+      `sink_name=${sinkName}`,
+      `sink_properties=device.description=${description}`,
+      `rate=${sampleRate}`,
+      'channels=1',
+    ]);
+    if (!loaded.ok) throw new Error(`firefox tests: could not load the microphone sink ${sinkName}: ${loaded.out}`);
+  }
+  const player = spawn(
+    'pacat',
+    [
+      '--playback',
+      `--device=${sinkName}`,
+      '--format=float32le',
+      `--rate=${sampleRate}`,
+      '--channels=1',
+      '--latency-msec=40',
+    ],
+    { stdio: ['pipe', 'ignore', 'pipe'] },
+  );
+  const loop = Buffer.from(samples.buffer, samples.byteOffset, samples.byteLength);
+  let stopped = false;
+  const feed = () => {
+    // The pipe applies back-pressure: pacat takes the audio at the sink's rate, so one loop is queued at a time.
+    while (!stopped && player.stdin.write(loop));
+  };
+  player.stdin.on('drain', feed);
+  player.stdin.on('error', () => undefined);
+  feed();
+  const exited = new Promise<void>((resolve) => player.once('exit', () => resolve()));
+  return {
+    label: `Monitor of ${description}`,
+    stop: async () => {
+      stopped = true;
+      player.kill();
+      await exited;
+    },
+  };
 }

@@ -2,10 +2,11 @@ import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import type { Browser, CDPSession, Page } from 'playwright-core';
-import { launchChromium, type TestServer } from '../helpers/browser.js';
+import type { CDPSession } from 'playwright-core';
+import { BROWSERS, launchBrowser, type TestBrowser, type TestPage, type TestServer } from '../helpers/browser.js';
+import { playIntoPulseMicrophone, type PulseMicrophone } from '../helpers/firefox.js';
 import { encodeWav16, readWav } from '../helpers/wav.js';
-import { openPage, serveWebPage } from './harness.js';
+import { openTestPage, serveWebPage } from './harness.js';
 import type { PlainFrame } from './page.js';
 
 const SILENCE_SECONDS = 1.5;
@@ -61,109 +62,147 @@ function longestRest(frames: PlainFrame[], rest: number, hopSeconds: number): nu
   return best * hopSeconds;
 }
 
-let browser: Browser;
 let server: TestServer;
-let page: Page;
-let graph: Graph;
 
 beforeAll(async () => {
   server = await serveWebPage();
   server.route('/speech-padded.wav', wav);
-  browser = await launchChromium([`--use-file-for-fake-audio-capture=${wavPath}`]);
-  page = await openPage(browser, `${server.origin}/page.html`);
-  graph = await watchGraph(await page.context().newCDPSession(page));
 }, 60_000);
 
 afterAll(async () => {
-  await browser?.close();
   await server?.close();
   rmSync(directory, { recursive: true, force: true });
 });
 
-describe('fake microphone (a speech WAV with silences) through the worklet node', () => {
-  let result: Awaited<ReturnType<typeof window.T.microphoneAndFile>>;
-  const loopSeconds = padded.length / speech.sampleRate;
+/**
+ * The microphone hears the padded WAV. Chromium: its fake capture device plays the file
+ * (--use-file-for-fake-audio-capture). Firefox: its fake device is a fixed tone, so the file plays in a loop into a
+ * PulseAudio null sink whose monitor Firefox opens as a real input device (its capture path, cubeb and PulseAudio).
+ */
+describe.each(BROWSERS)('%s', (name) => {
+  let browser: TestBrowser;
+  let page: TestPage;
+  let graph: Graph | null = null;
+  let microphone: PulseMicrophone | null = null;
 
   beforeAll(async () => {
-    result = await page.evaluate(
-      (ms) => window.T.microphoneAndFile('/speech-padded.wav', ms),
-      Math.round((loopSeconds + 1.5) * 1000),
-    );
+    if (name === 'chromium') {
+      browser = await launchBrowser(name, { chromiumArgs: [`--use-file-for-fake-audio-capture=${wavPath}`] });
+    } else {
+      microphone = playIntoPulseMicrophone(padded, speech.sampleRate);
+      browser = await launchBrowser(name, { firefoxPrefs: { 'media.navigator.streams.fake': false } });
+    }
+    page = await openTestPage(browser, `${server.origin}/page.html`);
+    const chromiumPage = page.chromium;
+    if (chromiumPage) graph = await watchGraph(await chromiumPage.context().newCDPSession(chromiumPage));
   }, 60_000);
 
-  it('opens the microphone with echo cancellation, noise suppression and gain control off', () => {
-    expect(result.settings).toEqual({ echoCancellation: false, noiseSuppression: false, autoGainControl: false });
-    expect(result.devices).toBeGreaterThan(0);
+  afterAll(async () => {
+    await browser?.close();
+    await microphone?.stop();
   });
 
-  it('moves the weights during speech and rests in silence', () => {
-    const hop = 256 / result.sampleRate;
-    expect(result.mic.length).toBeGreaterThan(loopSeconds / hop);
-    const open = result.mic.map((frame) => frame.mouthOpen);
-    expect(Math.max(...open)).toBeGreaterThan(0.15);
-    const kiss = result.mic.map((frame) => frame.kiss);
-    expect(Math.max(...kiss)).toBeGreaterThan(0.1);
-    // The padding is 1.5 s at either end, so looping gives 3 s of silence; the smoothing takes a little of it.
-    expect(longestRest(result.mic, 0.01, hop)).toBeGreaterThan(2);
-    for (const frame of result.mic) {
-      for (const value of [frame.kiss, frame.lipsClosed, frame.mouthOpen]) {
-        expect(value).toBeGreaterThanOrEqual(0);
-        expect(value).toBeLessThanOrEqual(1);
-      }
-    }
-  });
+  describe('a microphone that plays a speech WAV with silences, through the worklet node', () => {
+    let result: Awaited<ReturnType<typeof window.T.microphoneAndFile>>;
+    const loopSeconds = padded.length / speech.sampleRate;
 
-  it('gives the same frames as the same WAV played as a file source (segment by segment)', () => {
-    // Chromium's fake capture device glitches under load (dropped or repeated 10 ms chunks), which
-    // shifts the microphone's timeline by a few frames now and then; so align each quarter second on its own.
-    const mic = result.mic.map((frame) => frame.mouthOpen);
-    const file = result.file.map((frame) => frame.mouthOpen);
-    const segment = Math.round((0.25 * result.sampleRate) / 256);
-    const lags: number[] = [];
-    let speechSegments = 0;
-    let matched = 0;
-    for (let start = 0; start + segment <= mic.length; start += segment) {
-      const part = mic.slice(start, start + segment);
-      if (Math.max(...part) < 0.05) continue;
-      speechSegments++;
-      let best = { lag: 0, difference: Infinity };
-      for (let at = 0; at + segment <= file.length; at++) {
-        let sum = 0;
-        for (let i = 0; i < segment; i++) sum += Math.abs((part[i] as number) - (file[at + i] as number));
-        if (sum / segment < best.difference) best = { lag: at - start, difference: sum / segment };
+    beforeAll(async () => {
+      result = await page.evaluate(([ms, label]) => window.T.microphoneAndFile('/speech-padded.wav', ms, label), [
+        Math.round((loopSeconds + 1.5) * 1000),
+        microphone?.label,
+      ] as const);
+    }, 60_000);
+
+    it('opens the microphone with echo cancellation, noise suppression and gain control off', () => {
+      expect(result.settings).toEqual({ echoCancellation: false, noiseSuppression: false, autoGainControl: false });
+      expect(result.devices).toBeGreaterThan(0);
+      if (microphone) expect(result.microphoneLabel).toBe(microphone.label);
+    });
+
+    it('moves the weights during speech and rests in silence', () => {
+      const hop = 256 / result.sampleRate;
+      expect(result.mic.length).toBeGreaterThan(loopSeconds / hop);
+      const open = result.mic.map((frame) => frame.mouthOpen);
+      expect(Math.max(...open)).toBeGreaterThan(0.15);
+      const kiss = result.mic.map((frame) => frame.kiss);
+      expect(Math.max(...kiss)).toBeGreaterThan(0.1);
+      // The padding is 1.5 s at either end, so looping gives 3 s of silence; the smoothing takes a little of it.
+      expect(longestRest(result.mic, 0.01, hop)).toBeGreaterThan(2);
+      for (const frame of result.mic) {
+        for (const value of [frame.kiss, frame.lipsClosed, frame.mouthOpen]) {
+          expect(value).toBeGreaterThanOrEqual(0);
+          expect(value).toBeLessThanOrEqual(1);
+        }
       }
-      if (best.difference < 0.02) {
-        matched++;
-        lags.push(best.lag);
+    });
+
+    it('gives the same frames as the same WAV played as a file source (segment by segment)', () => {
+      // Chromium's fake capture device glitches under load (dropped or repeated 10 ms chunks), which
+      // shifts the microphone's timeline by a few frames now and then; so align each quarter second on its own.
+      // Firefox's capture path (PulseAudio, cubeb, its graph's drift correction) puts the microphone's samples at
+      // any fraction of a hop from the file's and its timeline drifts a little, so a matching segment differs more
+      // (measured: mostly 0.000–0.013, up to about 0.028 on a loaded machine; a glitched one 0.06–0.08).
+      const tolerance = name === 'firefox' ? 0.03 : 0.02;
+      const mic = result.mic.map((frame) => frame.mouthOpen);
+      const file = result.file.map((frame) => frame.mouthOpen);
+      const segment = Math.round((0.25 * result.sampleRate) / 256);
+      const lags: number[] = [];
+      let speechSegments = 0;
+      let matched = 0;
+      for (let start = 0; start + segment <= mic.length; start += segment) {
+        const part = mic.slice(start, start + segment);
+        if (Math.max(...part) < 0.05) continue;
+        speechSegments++;
+        let best = { lag: 0, difference: Infinity };
+        for (let at = 0; at + segment <= file.length; at++) {
+          let sum = 0;
+          for (let i = 0; i < segment; i++) sum += Math.abs((part[i] as number) - (file[at + i] as number));
+          if (sum / segment < best.difference) best = { lag: at - start, difference: sum / segment };
+        }
+        if (best.difference < tolerance) {
+          matched++;
+          lags.push(best.lag);
+        }
       }
-    }
-    lags.sort((a, b) => a - b);
-    const medianLag = lags[Math.floor(lags.length / 2)] as number;
-    // The file loops, so a lag and the same lag plus one loop are the same alignment.
-    const loopFrames = (loopSeconds * result.sampleRate) / 256;
-    const consistent = lags.filter((lag) => {
-      const distance = (((lag - medianLag) % loopFrames) + loopFrames) % loopFrames;
-      return Math.min(distance, loopFrames - distance) <= 20;
-    }).length;
-    console.log(
-      `mic vs file: ${matched}/${speechSegments} speech segments match (mean |Δ mouthOpen| < 0.02), ${consistent} within ±20 frames of the median lag ${medianLag}`,
+      lags.sort((a, b) => a - b);
+      const medianLag = lags[Math.floor(lags.length / 2)] as number;
+      // The file loops, so a lag and the same lag plus one loop are the same alignment.
+      const loopFrames = (loopSeconds * result.sampleRate) / 256;
+      const consistent = lags.filter((lag) => {
+        const distance = (((lag - medianLag) % loopFrames) + loopFrames) % loopFrames;
+        return Math.min(distance, loopFrames - distance) <= 20;
+      }).length;
+      console.log(
+        `${name}: mic vs file: ${matched}/${speechSegments} speech segments match (mean |Δ mouthOpen| < ${tolerance}), ${consistent} within ±20 frames of the median lag ${medianLag}`,
+      );
+      expect(speechSegments).toBeGreaterThan(8);
+      expect(matched / speechSegments).toBeGreaterThan(0.75);
+      // Firefox's input loses audio on a loaded machine (measured at load 19 on 2 cores: its timeline jumped by up
+      // to 0.75 s within one run), so only Chromium's lags must agree; in Firefox each segment matching the file at
+      // some lag is what shows the microphone carries the same speech.
+      if (name === 'chromium') expect(consistent / matched).toBeGreaterThan(0.9);
+    });
+
+    // Chromium only: the graph comes from its DevTools protocol's WebAudio domain.
+    it.runIf(name === 'chromium')(
+      'never connects the microphone to the destination, at any moment (graph from the DevTools protocol)',
+      () => {
+        const seen = graph as Graph;
+        const fromMic = reachableFrom(seen, 'MediaStreamAudioSource');
+        const fromFiles = reachableFrom(seen, 'AudioBufferSource');
+        expect(seen.types.size).toBeGreaterThan(0);
+        expect([...fromMic]).toContain('AudioWorklet');
+        expect(fromMic.has('AudioDestination')).toBe(false);
+        // The heard file source does reach the speakers, through the visual-lead delay: the check can see a path.
+        expect(fromFiles.has('AudioDestination')).toBe(true);
+        expect(fromFiles.has('Delay')).toBe(true);
+        expect(fromFiles.has('Gain')).toBe(true);
+      },
     );
-    expect(speechSegments).toBeGreaterThan(8);
-    expect(matched / speechSegments).toBeGreaterThan(0.75);
-    expect(consistent / matched).toBeGreaterThan(0.9);
-  });
 
-  it('never connects the microphone to the destination, at any moment (graph from the DevTools protocol)', () => {
-    const fromMic = reachableFrom(graph, 'MediaStreamAudioSource');
-    const fromFiles = reachableFrom(graph, 'AudioBufferSource');
-    expect(graph.types.size).toBeGreaterThan(0);
-    expect([...fromMic]).toContain('AudioWorklet');
-    expect(fromMic.has('AudioDestination')).toBe(false);
-    // The heard file source does reach the speakers, through the visual-lead delay: the check can see a path.
-    expect(fromFiles.has('AudioDestination')).toBe(true);
-    expect(fromFiles.has('Delay')).toBe(true);
-    expect(fromFiles.has('Gain')).toBe(true);
-    expect(result.leadSeconds).toBeCloseTo(0.03, 6);
-    expect(result.heardGain).toBeCloseTo(0.5, 6);
+    it('plays the heard file through the visual-lead delay at the volume set', () => {
+      expect(result.leadSeconds).toBeCloseTo(0.03, 6);
+      expect(result.heardGain).toBeCloseTo(0.5, 6);
+    });
   });
 });

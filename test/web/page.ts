@@ -298,13 +298,26 @@ export async function chosenMicrophoneRun() {
 }
 
 /** Runs the fake microphone and the same file as a buffer source side by side for `ms`. */
-export async function microphoneAndFile(fileUrl: string, ms: number) {
+export async function microphoneAndFile(fileUrl: string, ms: number, microphoneLabel?: string) {
   const context = realtimeContext(48000);
   await context.resume();
   const micNode = await LipSync.createLipSync(context);
   const fileNode = await LipSync.createLipSync(context);
   const heardNode = await LipSync.createLipSync(context);
-  const microphone = await LipSync.connectMicrophone(micNode);
+  let deviceId: string | undefined;
+  if (microphoneLabel !== undefined) {
+    // Labels are listed only once the page may use a microphone: ask once, then pick the device by its label.
+    const probe = await navigator.mediaDevices.getUserMedia({ audio: true });
+    for (const track of probe.getTracks()) track.stop();
+    const labels = await LipSync.listMicrophones();
+    deviceId = labels.find((device) => device.label === microphoneLabel)?.deviceId;
+    if (deviceId === undefined) {
+      throw new Error(
+        `no microphone labelled ${microphoneLabel} in ${labels.map((device) => device.label).join(', ')}`,
+      );
+    }
+  }
+  const microphone = await LipSync.connectMicrophone(micNode, deviceId === undefined ? {} : { deviceId });
   const buffer = await loadBuffer(context, fileUrl);
   LipSync.playAudioBuffer(fileNode, buffer, { output: false, loop: true });
   const heard = LipSync.playAudioBuffer(heardNode, buffer, { loop: true, leadMs: 30 });
@@ -325,6 +338,7 @@ export async function microphoneAndFile(fileUrl: string, ms: number) {
     },
     devices: devices.length,
     deviceLabelled: devices.some((device) => device.label !== ''),
+    microphoneLabel: microphone.track.label,
     leadSeconds: heard.leadNode?.delayTime.value ?? null,
     heardGain: heard.volumeNode?.gain.value ?? null,
     sampleRate: context.sampleRate,
