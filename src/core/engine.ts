@@ -1,7 +1,13 @@
 import { LipSyncError } from './errors.js';
 import { PaperModel } from './paper-model.js';
 import { DefaultModel } from './default-model.js';
-import { assertSampleRate, mergeOptions, resolveOptions, type LipSyncOptions, type ResolvedOptions } from './options.js';
+import {
+  assertSampleRate,
+  mergeOptions,
+  resolveOptions,
+  type LipSyncOptions,
+  type ResolvedOptions,
+} from './options.js';
 import type { LipWeights } from './rules.js';
 
 /**
