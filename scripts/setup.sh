@@ -11,6 +11,8 @@ APT_PACKAGES=(
   # Firefox ESR for the browser tests in a second engine, and PulseAudio for its null output sink: Firefox's
   # realtime audio crashes without one (test/helpers/firefox.ts starts the server and loads the sink)
   firefox-esr pulseaudio pulseaudio-utils
+  # an X server without a screen: Firefox has WebGL (three.js, the demo, the examples) only on a display
+  xvfb
   python3-venv
   # shared libraries that the bpy wheel (Blender as a Python module) links against
   libgl1 libsm6 libice6 libx11-6 libxext6 libxfixes3 libxi6 libxkbcommon0 libxrender1
