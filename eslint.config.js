@@ -29,7 +29,7 @@ export default tseslint.config(
         {
           patterns: [
             {
-              group: ['node:*', 'three', 'three/*', '../web/*', '../three/*', '../cli/*'],
+              group: ['node:*', 'three', 'three/*', '**/web/*', '**/three/*', '**/cli/*'],
               message: 'src/core is pure DSP: no Node built-ins, no three, no upper layers.',
             },
           ],
@@ -45,7 +45,7 @@ export default tseslint.config(
         {
           patterns: [
             {
-              group: ['node:*', 'three', 'three/*', '../three/*', '../cli/*'],
+              group: ['node:*', 'three', 'three/*', '**/three/*', '**/cli/*'],
               message: 'src/web may only import src/core.',
             },
           ],
@@ -60,7 +60,7 @@ export default tseslint.config(
         'error',
         {
           patterns: [
-            { group: ['node:*', '../web/*', '../cli/*'], message: 'src/three may import src/core (and three) only.' },
+            { group: ['node:*', '**/web/*', '**/cli/*'], message: 'src/three may import src/core (and three) only.' },
           ],
         },
       ],
@@ -71,7 +71,7 @@ export default tseslint.config(
     rules: {
       'no-restricted-imports': [
         'error',
-        { patterns: [{ group: ['../web/*', '../three/*'], message: 'src/cli may import src/core only.' }] },
+        { patterns: [{ group: ['**/web/*', '**/three/*'], message: 'src/cli may import src/core only.' }] },
       ],
     },
   },
