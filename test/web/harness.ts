@@ -1,12 +1,6 @@
-import type { Browser, LaunchOptions, Page } from 'playwright-core';
-import { chromium } from 'playwright-core';
 import {
   bundle,
-  CHROMIUM_ARGS,
-  CHROMIUM_ENV,
-  CHROMIUM_PATH,
   IMPORT_MAP_SCRIPT,
-  launchChromium,
   requireDist,
   startServer,
   type TestBrowser,
@@ -47,15 +41,6 @@ export function routeSamples(server: TestServer, path: string, samples: Float32A
   server.route(path, Buffer.from(samples.buffer, samples.byteOffset, samples.byteLength), 'application/octet-stream');
 }
 
-/** Opens the test page in a playwright (Chromium) browser and waits until the library is loaded. */
-export async function openPage(browser: Browser, url: string): Promise<Page> {
-  const page = await browser.newPage();
-  page.on('pageerror', (error) => console.error('page error:', error.message));
-  await page.goto(url);
-  await page.waitForFunction(() => document.documentElement.dataset['ready'] === 'true');
-  return page;
-}
-
 /** Opens the test page in either engine and waits until the library is loaded. */
 export async function openTestPage(browser: TestBrowser, url: string): Promise<TestPage> {
   const page = await browser.newPage();
@@ -63,20 +48,4 @@ export async function openTestPage(browser: TestBrowser, url: string): Promise<T
   await page.goto(url);
   await page.waitFor(() => document.documentElement.dataset['ready'] === 'true');
   return page;
-}
-
-/** Launches Chromium with the standard flags, minus `without`, plus `extra`. */
-export async function launchWithout(
-  without: string[],
-  extra: string[] = [],
-  options: LaunchOptions = {},
-): Promise<Browser> {
-  if (without.length === 0) return launchChromium(extra, options);
-  return chromium.launch({
-    executablePath: CHROMIUM_PATH,
-    headless: true,
-    args: [...CHROMIUM_ARGS.filter((arg) => !without.some((flag) => arg.startsWith(flag))), ...extra],
-    env: CHROMIUM_ENV,
-    ...options,
-  });
 }

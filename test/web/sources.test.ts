@@ -48,7 +48,7 @@ describe.each(BROWSERS)('%s', (name) => {
   });
 
   describe('the page runs the shipped package', () => {
-    it('loads dist/web/index.js, dist/core, dist/vendor/fft.js and the built worklet, nothing of src/', async () => {
+    it('loads dist/web/index.js, the dist/ modules it imports and the built worklet, nothing of src/', async () => {
       server.requests.length = 0;
       const run = await page.evaluate(() => window.T.vowelRun({}, 600));
       expect(run.backend).toBe('worklet');
@@ -60,10 +60,14 @@ describe.each(BROWSERS)('%s', (name) => {
       );
       const reload = await openTestPage(browser, `${server.origin}/page.html`);
       await reload.close();
-      expect(server.requests).toEqual(
-        expect.arrayContaining(['/lib/page.js', '/dist/web/index.js', '/dist/core/engine.js', '/dist/vendor/fft.js']),
-      );
-      expect(server.requests.filter((path) => path.startsWith('/src/') || path.endsWith('.ts'))).toEqual([]);
+      expect(server.requests).toEqual(expect.arrayContaining(['/lib/page.js', '/dist/web/index.js']));
+      expect(server.requests.some((path) => path.startsWith('/dist/core/'))).toBe(true);
+      // Everything the page fetched is the page, its drivers or the built package (fft.js, where the main thread
+      // imports it, from dist/vendor): no src/, no node_modules.
+      const pageFiles = ['/page.html', '/favicon.ico', '/lib/page.js'];
+      expect(
+        server.requests.filter((path) => !pageFiles.includes(path) && !/^\/dist\/[\w/.-]+\.js$/.test(path)),
+      ).toEqual([]);
     }, 30_000);
   });
 
