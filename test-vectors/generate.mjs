@@ -209,6 +209,7 @@ for (const preset of ['paper', 'paper-male', 'default']) {
     const options = resolveOptions({ preset });
     const { sampleRate, samples } = input;
     const frames = analyzeBuffer(Float32Array.from(samples), sampleRate, {
+      causal: true,
       preset,
       includeEnergies: true,
       includeSpectrum: options.model === 'default',
@@ -293,6 +294,7 @@ for (const input of inputs) {
   const { sampleRate, samples } = input;
   const options = resolveOptions({ preset: 'default', includeSpectrum: true });
   const frames = analyzeBuffer(Float32Array.from(samples), sampleRate, {
+      causal: true,
     preset: 'default',
     includeEnergies: true,
     includeSpectrum: true,

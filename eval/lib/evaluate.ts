@@ -1,4 +1,4 @@
-import { PRESETS, PRESET_NAMES, type LipSyncOptions } from '../../src/core/index.js';
+import { DEFAULT_PRESET, PRESETS, PRESET_NAMES, type LipSyncOptions, type PresetName } from '../../src/core/index.js';
 import type { CorpusItem } from './corpus.js';
 import { engineRun, engineTrack, volumeBaselineTrack } from './systems.js';
 import {
@@ -122,6 +122,12 @@ function describeOptions(options: LipSyncOptions): string {
   return `δ ${preset.sensitivity}, τ ${preset.smoothing}, γ ${gamma}, fftSize ${preset.fftSize}, ${preset.frameRate} frames/s`;
 }
 
+/**
+ * Presets also scored as the offline bake (`causal: false`: frames shifted earlier by the model's group delay),
+ * in a row `NAME (offline)` after the preset's own row, which is the live (causal) engine.
+ */
+export const OFFLINE_PRESETS: readonly PresetName[] = [...new Set<PresetName>([DEFAULT_PRESET, 'paper'])];
+
 /** The engine-based and baseline systems (everything that runs in Node). */
 export function runNodeSystems(
   items: readonly CorpusItem[],
@@ -131,9 +137,26 @@ export function runNodeSystems(
   for (const name of PRESET_NAMES) {
     const runs = items.map((item) => engineRun(item, { preset: name }));
     const tracks = runs.map((run) => run.track);
-    const result = scoreSystem(name, `preset "${name}" (${describeOptions({ preset: name })})`, items, tracks, targets);
+    const result = scoreSystem(
+      name,
+      `preset "${name}", live (causal) frames (${describeOptions({ preset: name })})`,
+      items,
+      tracks,
+      targets,
+    );
+    const offline = OFFLINE_PRESETS.includes(name)
+      ? [
+          scoreSystem(
+            `${name} (offline)`,
+            `preset "${name}", offline bake (frames aligned with the audio: shifted by the analysis delay)`,
+            items,
+            items.map((item) => engineTrack(item, { preset: name, causal: false })),
+            targets,
+          ),
+        ]
+      : [];
     if (PRESETS[name].vocalTract !== 'auto') {
-      results.push(result);
+      results.push(result, ...offline);
       continue;
     }
     const estimatedGammaPerVoice: Record<string, number> = {};
@@ -148,7 +171,7 @@ export function runNodeSystems(
           ? (gammas[middle] as number)
           : ((gammas[middle - 1] as number) + (gammas[middle] as number)) / 2;
     }
-    results.push({ ...result, estimatedGammaPerVoice });
+    results.push({ ...result, estimatedGammaPerVoice }, ...offline);
     const fixedTracks = items.map((item) => engineTrack(item, { preset: name, vocalTract: 1 }));
     const options = { preset: name, vocalTract: 1 };
     results.push(

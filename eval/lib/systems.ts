@@ -1,4 +1,4 @@
-import { analyzeBuffer, type LipSyncOptions } from '../../src/core/index.js';
+import { analyzeBuffer, type AnalyzeOptions } from '../../src/core/index.js';
 import type { Track } from './score.js';
 
 /** Mono audio to analyse. */
@@ -9,8 +9,11 @@ export interface Audio {
   readonly samples: Float32Array;
 }
 
-/** Runs the project's engine offline ({@link analyzeBuffer}) and returns its frames as a track. */
-export function engineTrack(audio: Audio, options: LipSyncOptions): Track {
+/**
+ * Runs the project's engine over the file ({@link analyzeBuffer}) and returns its frames as a track: the live
+ * (causal) frames unless `causal: false` is given, which gives the offline bake (aligned with the audio).
+ */
+export function engineTrack(audio: Audio, options: AnalyzeOptions): Track {
   return engineRun(audio, options).track;
 }
 
@@ -18,8 +21,8 @@ export function engineTrack(audio: Audio, options: LipSyncOptions): Track {
  * {@link engineTrack}, plus the vocal-tract factor γ in use at the last frame (the default model's estimate
  * when γ is automatic; NaN for the paper model, which reports no γ).
  */
-export function engineRun(audio: Audio, options: LipSyncOptions): { track: Track; finalGamma: number } {
-  const frames = analyzeBuffer(audio.samples, audio.sampleRate, { ...options, includeEnergies: true });
+export function engineRun(audio: Audio, options: AnalyzeOptions): { track: Track; finalGamma: number } {
+  const frames = analyzeBuffer(audio.samples, audio.sampleRate, { causal: true, ...options, includeEnergies: true });
   const last = frames[frames.length - 1];
   const finalGamma = last?.energies && last.energies.length === 6 ? (last.energies[5] as number) : Number.NaN;
   return {

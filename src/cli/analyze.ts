@@ -1,5 +1,5 @@
 import { basename } from 'node:path';
-import { LipSyncEngine, MAX_SAMPLE_RATE, MIN_SAMPLE_RATE, type LipSyncOptions } from '../core/index.js';
+import { MAX_SAMPLE_RATE, MIN_SAMPLE_RATE, OfflineAnalysis, type LipSyncOptions } from '../core/index.js';
 import { TrackBuilder, type LipTrack } from '../core/formats/index.js';
 import { InputError, decodeFile, type AudioFormat, type ByteProgress } from './decode.js';
 
@@ -9,6 +9,11 @@ export interface AnalyzeSettings {
   readonly engine: LipSyncOptions;
   /** Output frames per second, in Hz. */
   readonly frameRate: number;
+  /**
+   * `true`: the live engine's frames (what the AudioWorklet node shows, late by the analysis delay);
+   * `false` or absent: the offline bake, aligned with the audio (see `OfflineAnalysis`).
+   */
+  readonly causal?: boolean;
   /** Name and version written into outputs, e.g. `lipsync-live 0.1.0`. */
   readonly generator: string;
 }
@@ -22,8 +27,9 @@ export interface AnalyzedFile {
 }
 
 /**
- * Decodes a file and runs the engine over it as a stream (bounded memory), then resamples the
- * analysis frames to the output frame rate (see {@link TrackBuilder}).
+ * Decodes a file and runs the engine over it as a stream (bounded memory), aligned with the audio unless
+ * `settings.causal` (see `OfflineAnalysis`), then resamples the analysis frames to the output frame rate
+ * (see {@link TrackBuilder}).
  *
  * @throws {@link InputError} for anything wrong with the file.
  */
@@ -32,18 +38,18 @@ export async function analyzeFile(
   settings: AnalyzeSettings,
   onProgress?: ByteProgress,
 ): Promise<AnalyzedFile> {
-  let engine: LipSyncEngine | null = null;
+  let analysis: OfflineAnalysis | null = null;
   let builder: TrackBuilder | null = null;
   let onFrame: (frame: Parameters<TrackBuilder['add']>[0]) => void = () => undefined;
   let samplesSeen = 0;
   const result = await decodeFile(
     path,
     (samples, sampleRate, finite) => {
-      if (engine === null) {
+      if (analysis === null) {
         if (!(sampleRate >= MIN_SAMPLE_RATE && sampleRate <= MAX_SAMPLE_RATE)) {
           throw new InputError(`sample rate ${sampleRate} Hz is outside ${MIN_SAMPLE_RATE}…${MAX_SAMPLE_RATE} Hz`);
         }
-        engine = new LipSyncEngine(sampleRate, settings.engine);
+        analysis = new OfflineAnalysis(sampleRate, { ...settings.engine, causal: settings.causal === true });
         const created = new TrackBuilder(settings.frameRate, 0.5 / sampleRate);
         onFrame = (frame) => created.add(frame);
         builder = created;
@@ -59,12 +65,14 @@ export async function analyzeFile(
         }
       }
       samplesSeen += samples.length;
-      engine.push(samples, onFrame);
+      analysis.push(samples, onFrame);
     },
     onProgress,
   );
-  if (result.samples === 0 || engine === null || builder === null) throw new InputError('no audio samples in the file');
-  const resolved = (engine as LipSyncEngine).options;
+  if (result.samples === 0 || analysis === null || builder === null) throw new InputError('no audio samples in the file');
+  const done = analysis as OfflineAnalysis;
+  done.finish(onFrame);
+  const resolved = done.engine.options;
   const track = (builder as TrackBuilder).finish({
     source: basename(path),
     duration: result.samples / result.sampleRate,
@@ -79,6 +87,8 @@ export async function analyzeFile(
       analysisFrameRate: resolved.frameRate ?? result.sampleRate / (resolved.hopSize as number),
       bandEdges: resolved.bandEdges,
     },
+    causal: done.causal,
+    shift: done.delaySeconds,
     generator: settings.generator,
   });
   return { track, format: result.format };

@@ -39,6 +39,8 @@ export interface AnalyzeCommand {
   readonly extendedShapes: string;
   /** `--frame-rate`: output frames per second in Hz; default 60. */
   readonly frameRate: number;
+  /** `--causal`: the live engine's frames instead of the offline bake aligned with the audio. */
+  readonly causal: boolean;
   /** `--jobs`: threads for a batch (this one and jobs − 1 workers); default the number of cores. */
   readonly jobs: number;
   /** `--machine-readable`: JSON-lines progress on stderr. */
@@ -71,6 +73,8 @@ Output
       --rig NAME          channel names: ${RIG_NAMES.join(' | ')} (default paper)
       --frame-rate HZ     output frames per second, > 0 and ≤ ${MAX_FRAME_RATE} (default ${DEFAULT_FRAME_RATE})
       --extended-shapes S Rhubarb formats: which of G H X to use, e.g. "" for A–F only (default GHX)
+      --causal            the live engine's frames, as the browser node shows them (late by the
+                          analysis window and smoothing); default: aligned with the audio
 
 Analysis (defaults come from the preset)
       --preset NAME       ${PRESET_NAMES.join(' | ')} (default ${DEFAULT_PRESET})
@@ -127,6 +131,7 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
         rig: { type: 'string' },
         'frame-rate': { type: 'string' },
         'extended-shapes': { type: 'string' },
+        causal: { type: 'boolean' },
         preset: { type: 'string' },
         sensitivity: { type: 'string' },
         smoothness: { type: 'string' },
@@ -191,6 +196,7 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
     rig: oneOf<RigName>('rig', values.rig, RIG_NAMES, 'paper'),
     engine,
     frameRate,
+    causal: values.causal === true,
     extendedShapes,
     jobs,
     machineReadable: values['machine-readable'] === true,

@@ -114,6 +114,7 @@ async function main(argv: readonly string[]): Promise<number> {
     {
       engine: command.engine,
       frameRate: command.frameRate,
+      causal: command.causal,
       generator: `lipsync-live ${version()}`,
       format: command.format,
       rig: command.rig,

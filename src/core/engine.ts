@@ -3,6 +3,7 @@ import { PaperModel } from './paper-model.js';
 import { DefaultModel } from './default-model.js';
 import { assertSampleRate, resolveOptions, type LipSyncOptions, type ResolvedOptions } from './options.js';
 import type { LipWeights } from './rules.js';
+import { analysisDelaySeconds } from './delay.js';
 
 /**
  * One analysis frame: the three weights at an instant of audio time.
@@ -98,6 +99,15 @@ export class LipSyncEngine {
   get hopSeconds(): number {
     const { hopSize, frameRate } = this.resolved;
     return hopSize !== null ? hopSize / this.sampleRate : 1 / (frameRate as number);
+  }
+
+  /**
+   * How late the frames are against the audio they describe, in seconds: half the analysis window plus the
+   * group delay of the model's smoothing, from the options in force (see {@link analysisDelaySeconds}).
+   * Offline analysis ({@link OfflineAnalysis}, `analyzeBuffer`) shifts the frames earlier by this much.
+   */
+  get delaySeconds(): number {
+    return analysisDelaySeconds(this.resolved, this.model.historyLength, this.sampleRate, this.hopSeconds);
   }
 
   /**
@@ -252,27 +262,4 @@ export class LipSyncEngine {
     this.ring = next;
     this.writeIndex = 0;
   }
-}
-
-/**
- * Runs the engine over a whole buffer and returns every frame (copied).
- *
- * @param samples - Mono samples, linear, full scale ±1.
- * @param sampleRate - Sample rate in Hz, 3000 … 768000.
- * @param options - Engine options; default `{}`.
- * @returns One frame per hop; a trailing part shorter than a hop yields no frame.
- * @throws {@link LipSyncError} for invalid arguments.
- */
-export function analyzeBuffer(
-  samples: ArrayLike<number>,
-  sampleRate: number,
-  options: LipSyncOptions = {},
-): LipSyncFrame[] {
-  if (samples === null || typeof samples !== 'object' || typeof samples.length !== 'number') {
-    throw new LipSyncError('samples must be a Float32Array (or an array of numbers)');
-  }
-  const engine = new LipSyncEngine(sampleRate, options);
-  const frames: LipSyncFrame[] = [];
-  engine.push(samples, (frame) => frames.push(copyFrame(frame)));
-  return frames;
 }

@@ -34,7 +34,9 @@ export {
   VOCAL_TRACT_ESTIMATION,
   REFERENCE_FORMANT_SPACING_HZ,
 } from './vocal-tract.js';
-export { LipSyncEngine, analyzeBuffer, copyFrame, type LipSyncFrame, type FrameListener } from './engine.js';
+export { LipSyncEngine, copyFrame, type LipSyncFrame, type FrameListener } from './engine.js';
+export { OfflineAnalysis, analyzeBuffer, type AnalyzeOptions } from './offline.js';
+export { analysisDelaySeconds } from './delay.js';
 export {
   PAPER_RIG,
   ARKIT_RIG,

@@ -19,7 +19,7 @@ describe('LipSyncEngine timing', () => {
   it('emits frames at round(i·fs/frameRate) in audio time, whatever the block sizes', () => {
     const fs = 16000;
     const samples = speech.samples.subarray(0, fs);
-    const whole = analyzeBuffer(samples, fs, { preset: 'paper' });
+    const whole = analyzeBuffer(samples, fs, { causal: true, preset: 'paper' });
     expect(whole).toHaveLength(60);
     whole.forEach((frame, index) => expect(frame.time).toBe(Math.round(((index + 1) * fs) / 60) / fs));
 
@@ -36,13 +36,13 @@ describe('LipSyncEngine timing', () => {
   });
 
   it('uses a fixed hop in samples when hopSize is set', () => {
-    const frames = analyzeBuffer(new Float32Array(1000), 48000, { hopSize: 128 });
+    const frames = analyzeBuffer(new Float32Array(1000), 48000, { causal: true, hopSize: 128 });
     expect(frames.map((f) => Math.round(f.time * 48000))).toEqual([128, 256, 384, 512, 640, 768, 896]);
   });
 
   it('works at every sample rate from 8 to 192 kHz: finite weights, an open mouth on a vowel', () => {
     for (const fs of [8000, 16000, 22050, 44100, 48000, 96000, 192000]) {
-      const frames = analyzeBuffer(vowel(fs, 0.5), fs, { preset: 'paper' });
+      const frames = analyzeBuffer(vowel(fs, 0.5), fs, { causal: true, preset: 'paper' });
       expect(frames.length).toBe(30);
       for (const f of frames)
         for (const w of [f.kiss, f.lipsClosed, f.mouthOpen]) expect(Number.isFinite(w)).toBe(true);
@@ -55,7 +55,7 @@ describe('LipSyncEngine timing', () => {
     const bad = new Float32Array(4800).fill(NaN);
     bad[100] = Infinity;
     bad[200] = -Infinity;
-    const frames = analyzeBuffer(bad, 48000, { preset: 'paper', includeEnergies: true });
+    const frames = analyzeBuffer(bad, 48000, { causal: true, preset: 'paper', includeEnergies: true });
     expect(frames.length).toBe(6);
     for (const f of frames) {
       expect(f).toMatchObject({ kiss: 0, lipsClosed: 0, mouthOpen: 0 });
@@ -64,15 +64,16 @@ describe('LipSyncEngine timing', () => {
   });
 
   it('moves during speech and rests in silence', () => {
-    const frames = analyzeBuffer(speech.samples, speech.sampleRate, { preset: 'paper' });
+    const frames = analyzeBuffer(speech.samples, speech.sampleRate, { causal: true, preset: 'paper' });
     const max = Math.max(...frames.map((f) => f.mouthOpen));
     expect(max).toBeGreaterThan(0.2);
-    const silent = analyzeBuffer(new Float32Array(44100), 44100, { preset: 'paper' });
+    const silent = analyzeBuffer(new Float32Array(44100), 44100, { causal: true, preset: 'paper' });
     for (const f of silent) expect(f).toMatchObject({ kiss: 0, lipsClosed: 0, mouthOpen: 0 });
   });
 
   it('attaches energies and the processed spectrum on request', () => {
     const [frame] = analyzeBuffer(vowel(44100, 0.1), 44100, {
+      causal: true,
       preset: 'paper',
       includeEnergies: true,
       includeSpectrum: true,
@@ -83,7 +84,7 @@ describe('LipSyncEngine timing', () => {
 
   it('runs every preset', () => {
     for (const preset of PRESET_NAMES)
-      expect(analyzeBuffer(speech.samples, speech.sampleRate, { preset }).length).toBeGreaterThan(200);
+      expect(analyzeBuffer(speech.samples, speech.sampleRate, { causal: true, preset }).length).toBeGreaterThan(200);
   });
 });
 

@@ -73,7 +73,7 @@ describe('paper preset vs an independent transcription of the authors’ formula
       const { samples, sampleRate } = readWav(new URL(`../fixtures/${file}`, import.meta.url));
       const clip = samples.subarray(0, Math.round(sampleRate * 2.5));
       const reference = referencePaper(clip, sampleRate, gamma);
-      const frames = analyzeBuffer(clip, sampleRate, { preset });
+      const frames = analyzeBuffer(clip, sampleRate, { causal: true, preset });
       expect(frames.length).toBe(reference.length);
       let worst = 0;
       let moving = 0;

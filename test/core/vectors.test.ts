@@ -52,6 +52,7 @@ describe('test vectors', () => {
     const options = resolveOptions({ preset: expected.preset as PresetName });
     const isDefault = options.model === 'default';
     const frames = analyzeBuffer(samples, input.sampleRate, {
+      causal: true,
       preset: expected.preset,
       includeEnergies: true,
       includeSpectrum: isDefault,
@@ -124,6 +125,7 @@ describe('test vectors', () => {
     const samples = Float32Array.from(input.samples as number[]);
     const options = resolveOptions({ preset: 'default', includeSpectrum: true });
     const frames = analyzeBuffer(samples, sampleRate, {
+      causal: true,
       preset: 'default',
       includeEnergies: true,
       includeSpectrum: true,

@@ -82,7 +82,7 @@ describe('worklet backend in an OfflineAudioContext vs analyzeBuffer() in Node',
         expect(result.backend).toBe('worklet');
         const nodeOptions =
           options.hopSize === undefined && options.frameRate === undefined ? { ...options, hopSize: 256 } : options;
-        const expected = analyzeBuffer(pcm.samples, pcm.sampleRate, nodeOptions);
+        const expected = analyzeBuffer(pcm.samples, pcm.sampleRate, { ...nodeOptions, causal: true }); // live = causal
         expect(expected.length).toBeGreaterThan(100);
         // The context renders whole 128-sample quanta, so a hop that ends in the last partial quantum adds frames past the audio.
         const duration = pcm.samples.length / pcm.sampleRate;
@@ -131,7 +131,7 @@ describe('worklet backend in an OfflineAudioContext vs analyzeBuffer() in Node',
     engine.push(speech48.samples.subarray(split), (frame) => expected.push(copyFrame(frame)));
     expect(result.frames.length).toBe(expected.length);
     expect(maxWeightDifference(result.frames, expected)).toBeLessThanOrEqual(1e-4);
-    const unchanged = analyzeBuffer(speech48.samples, 48000, { hopSize: 256 });
+    const unchanged = analyzeBuffer(speech48.samples, 48000, { causal: true, hopSize: 256 });
     expect(maxWeightDifference(result.frames, unchanged)).toBeGreaterThan(0.05);
   }, 60_000);
 });
@@ -143,7 +143,7 @@ describe('analyser backend (a real AnalyserNode) vs the engine, paper preset', (
       ([url, hop]) => window.T.renderAnalyserOffline(url, 48000, { preset: 'paper' }, hop),
       ['/speech-48000.f32', hop] as const,
     );
-    const expected = analyzeBuffer(speech48.samples, 48000, { preset: 'paper', hopSize: hop });
+    const expected = analyzeBuffer(speech48.samples, 48000, { causal: true, preset: 'paper', hopSize: hop });
     expect(frames.length).toBeGreaterThan(200);
     const count = Math.min(frames.length, expected.length);
     const worst = maxWeightDifference(frames.slice(0, count), expected.slice(0, count));

@@ -14,6 +14,13 @@ export interface TrackMetadata {
   readonly preset: string;
   /** Engine parameters in force (sensitivity δ, smoothing τ, vocal-tract γ as a number or `auto`, fftSize, analysis frame rate in Hz, band edges in Hz). */
   readonly params: Readonly<Record<string, number | string | readonly number[]>>;
+  /**
+   * `true`: the frames are the live engine's (late by the analysis delay); `false`: the offline bake, aligned
+   * with the audio (see `OfflineAnalysis`). Absent in tracks made before it existed.
+   */
+  readonly causal?: boolean;
+  /** How much earlier than the live engine's the weights were taken, in seconds (0 when causal). */
+  readonly shift?: number;
   /** Name and version of the program that wrote the file, e.g. `lipsync-live 0.1.0`. */
   readonly generator: string;
 }
