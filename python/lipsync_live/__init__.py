@@ -8,6 +8,7 @@ from .analyser import SpectrumAnalyser, blackman_window
 from .bands import apply_sensitivity, band_bins, band_energies
 from .engine import Frame, FrameBlock, LipSyncEngine, PaperModel, analyze_buffer
 from .errors import ERROR_PREFIX, LipSyncError
+from .offline import OfflineAnalysis, analysis_delay_seconds
 from .options import MAX_SAMPLE_RATE, MIN_SAMPLE_RATE, ResolvedOptions, resolve_options
 from .presets import DEFAULT_PRESET, PRESET_NAMES, PRESETS
 from .rules import WEIGHT_NAMES, paper_rules
@@ -26,6 +27,7 @@ __all__ = [
     "LipSyncError",
     "MAX_SAMPLE_RATE",
     "MIN_SAMPLE_RATE",
+    "OfflineAnalysis",
     "PRESETS",
     "PRESET_NAMES",
     "PaperModel",
@@ -35,6 +37,7 @@ __all__ = [
     "VOCAL_TRACT_ESTIMATION",
     "VocalTractEstimator",
     "WEIGHT_NAMES",
+    "analysis_delay_seconds",
     "analyze_buffer",
     "apply_sensitivity",
     "band_bins",

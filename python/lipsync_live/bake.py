@@ -12,7 +12,7 @@ from typing import Callable, Dict, Iterable, List, Mapping, Optional, Sequence, 
 
 import numpy as np
 
-from .engine import LipSyncEngine
+from .offline import OfflineAnalysis
 from .errors import LipSyncError
 from .rigs import RIG_NAMES, RIGS, evaluate_channel
 from .track import LipTrack, TrackBuilder, TrackMetadata
@@ -88,12 +88,15 @@ def bake_track(
     frame_rate: float,
     source: str = "",
     progress: Optional[Callable[[float], None]] = None,
+    causal: bool = False,
     **options,
 ) -> LipTrack:
     """Analyses audio and resamples the weights to ``frame_rate`` frames per second.
 
     Uses the same sample-and-hold as the CLI (see :class:`~lipsync_live.track.TrackBuilder`): frame k
-    at ``k / frame_rate`` s holds the latest analysis frame that ended by then.
+    at ``k / frame_rate`` s holds the latest analysis frame that ended by then. The analysis frames are
+    the offline bake, aligned with the audio (see :class:`~lipsync_live.offline.OfflineAnalysis`), unless
+    ``causal``.
 
     Args:
         samples: Mono samples, full scale +-1.
@@ -101,20 +104,23 @@ def bake_track(
         frame_rate: Keyframes per second (the scene's frame rate), Hz.
         source: Name written into the track's metadata.
         progress: Called with the fraction of the audio analysed, 0 ... 1.
+        causal: True for the live engine's frames (late by the analysis delay); default False.
         **options: Engine options (preset, sensitivity, smoothing, vocal_tract, ...).
     """
     samples = np.asarray(samples, dtype=np.float32).reshape(-1)
     if samples.shape[0] == 0:
         raise LipSyncError("the sound has no samples")
-    engine = LipSyncEngine(sample_rate, **options)
+    analysis = OfflineAnalysis(sample_rate, causal=causal, **options)
     builder = TrackBuilder(frame_rate, 0.5 / sample_rate)
     total = samples.shape[0]
     for at in range(0, total, PROGRESS_BLOCK_SAMPLES):
-        frames = engine.push(samples[at : at + PROGRESS_BLOCK_SAMPLES])
+        frames = analysis.push(samples[at : at + PROGRESS_BLOCK_SAMPLES])
         builder.add_block(frames.time, frames.weights)
         if progress is not None:
             progress(min(1.0, (at + PROGRESS_BLOCK_SAMPLES) / total))
-    resolved = engine.options
+    frames = analysis.finish()
+    builder.add_block(frames.time, frames.weights)
+    resolved = analysis.engine.options
     metadata = TrackMetadata(
         source=source,
         duration=total / sample_rate,
@@ -122,6 +128,8 @@ def bake_track(
         frame_rate=frame_rate,
         preset=resolved.preset,
         params={"sensitivity": resolved.sensitivity, "smoothing": resolved.smoothing, "vocalTract": resolved.vocal_tract},
+        causal=analysis.causal,
+        shift=analysis.delay_seconds,
     )
     return builder.finish(metadata)
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from . import __version__
 from .engine import LipSyncEngine
+from .offline import OfflineAnalysis
 from .errors import ERROR_PREFIX, LipSyncError
 from .formats import EXPORTERS, FORMAT_NAMES
 from .jsformat import js_number
@@ -84,6 +85,7 @@ def _parser() -> argparse.ArgumentParser:
     analyze.add_argument("--rig")
     analyze.add_argument("--frame-rate")
     analyze.add_argument("--extended-shapes")
+    analyze.add_argument("--causal", action="store_true")
     analyze.add_argument("-q", "--quiet", action="store_true")
     analyze.add_argument("-h", "--help", action="store_true")
     live = commands.add_parser("live", add_help=False)
@@ -117,6 +119,8 @@ result goes to standard output; otherwise each input gets a file (beside it, or 
       --rig NAME          channel names: {' | '.join(RIG_NAMES)} (default paper)
       --frame-rate HZ     output frames per second, > 0 and <= {MAX_FRAME_RATE} (default {DEFAULT_FRAME_RATE})
       --extended-shapes S Rhubarb formats: which of G H X to use, e.g. "" for A-F only (default GHX)
+      --causal            the live engine's frames, as the browser node shows them (late by the
+                          analysis window and smoothing); default: aligned with the audio
   -q, --quiet             only error lines on stderr
 
 live: sends the weights every analysis frame as OSC over UDP.
@@ -201,8 +205,9 @@ def _describe_os_error(error: OSError) -> str:
     return known.get(error.errno, f"cannot read ({error.strerror or error})")
 
 
-def analyze_file(path: str, options: dict, frame_rate: float) -> LipTrack:
-    """Decodes a WAV file as a stream (bounded memory), runs the engine, resamples to ``frame_rate``.
+def analyze_file(path: str, options: dict, frame_rate: float, causal: bool = False) -> LipTrack:
+    """Decodes a WAV file as a stream (bounded memory), runs the engine (aligned with the audio unless
+    ``causal``, see :class:`~lipsync_live.offline.OfflineAnalysis`), resamples to ``frame_rate``.
 
     Raises:
         InputError: for anything wrong with the file.
@@ -235,7 +240,7 @@ def analyze_file(path: str, options: dict, frame_rate: float) -> LipTrack:
             builder = TrackBuilder(frame_rate, 0.5 / sample_rate)
             if not MIN_SAMPLE_RATE <= sample_rate <= MAX_SAMPLE_RATE:
                 raise InputError(f"sample rate {sample_rate} Hz is outside {MIN_SAMPLE_RATE}…{MAX_SAMPLE_RATE} Hz")
-            engine = LipSyncEngine(sample_rate, **options)
+            analysis = OfflineAnalysis(sample_rate, causal=causal, **options)
             seen = 0
             for block in reader.blocks():
                 bad = np.flatnonzero(~np.isfinite(block))
@@ -248,7 +253,10 @@ def analyze_file(path: str, options: dict, frame_rate: float) -> LipTrack:
 
                     raise InputError(f"sample {index} (at {to_fixed(at, 3)} s) is {shown}; audio samples must be finite")
                 seen += block.shape[0]
-                frames = engine.push(block)
+                frames = analysis.push(block)
+                builder.add_block(frames.time, frames.weights)
+            if seen > 0:
+                frames = analysis.finish()
                 builder.add_block(frames.time, frames.weights)
         except WavFormatError as error:
             raise InputError(str(error)) from None
@@ -256,7 +264,7 @@ def analyze_file(path: str, options: dict, frame_rate: float) -> LipTrack:
             raise InputError(_describe_os_error(error)) from None
     if seen == 0:
         raise InputError("no audio samples in the file")
-    resolved = engine.options
+    resolved = analysis.engine.options
     metadata = TrackMetadata(
         source=os.path.basename(path),
         duration=seen / sample_rate,
@@ -272,6 +280,8 @@ def analyze_file(path: str, options: dict, frame_rate: float) -> LipTrack:
             "bandEdges": list(resolved.band_edges),
         },
         generator=GENERATOR,
+        causal=analysis.causal,
+        shift=analysis.delay_seconds,
     )
     return builder.finish(metadata)
 
@@ -382,7 +392,7 @@ def run_analyze(args, stdout, stderr) -> int:
     failed = len(failures)
     for source, target in jobs:
         try:
-            track = analyze_file(source, options, frame_rate)
+            track = analyze_file(source, options, frame_rate, causal=args.causal)
         except InputError as error:
             stderr.write(f"{ERROR_PREFIX}{source}: {error}\n")
             failed += 1

@@ -351,24 +351,9 @@ class LipSyncEngine:
         return FrameBlock.concatenate(parts, bands, bins)
 
 
-def analyze_buffer(samples, sample_rate: float, **options) -> FrameBlock:
-    """Runs the engine over a whole buffer and returns every frame.
+def analyze_buffer(samples, sample_rate: float, causal: bool = False, **options) -> FrameBlock:
+    """Runs the engine over a whole buffer: :func:`lipsync_live.offline.analyze_buffer` (aligned with the
+    audio by default; ``causal=True`` for exactly the live engine's frames)."""
+    from .offline import analyze_buffer as offline_analyze_buffer
 
-    Args:
-        samples: Mono samples, linear, full scale +-1.
-        sample_rate: Sample rate in Hz, 3000 ... 768000.
-        **options: Engine options (see :func:`~lipsync_live.options.resolve_options`).
-
-    Returns:
-        One frame per hop; a trailing part shorter than a hop yields no frame.
-
-    Raises:
-        LipSyncError: for invalid arguments.
-    """
-    try:
-        array = np.asarray(samples, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise LipSyncError("samples must be a sequence of numbers") from None
-    if array.ndim != 1:
-        raise LipSyncError(f"samples must be one-dimensional mono audio (got shape {array.shape})")
-    return LipSyncEngine(sample_rate, **options).push(array)
+    return offline_analyze_buffer(samples, sample_rate, causal=causal, **options)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import Mapping, Optional
 
 import numpy as np
 
@@ -24,6 +24,9 @@ class TrackMetadata:
         params: Engine parameters in force (sensitivity, smoothing, vocalTract as a number or ``"auto"``, fftSize,
             analysisFrameRate in Hz, bandEdges in Hz).
         generator: Name and version of the writer, e.g. ``lipsync-live 0.1.0``.
+        causal: True for the live engine's frames, False for the offline bake aligned with the audio;
+            None (not written) for tracks made without saying.
+        shift: How much earlier than the live engine's the weights were taken, in seconds.
     """
 
     source: str
@@ -33,6 +36,8 @@ class TrackMetadata:
     preset: str
     params: Mapping = field(default_factory=dict)
     generator: str = ""
+    causal: Optional[bool] = None
+    shift: Optional[float] = None
 
     def as_json_object(self) -> dict:
         """The metadata under the JSON format's key names, in its order."""
@@ -43,6 +48,8 @@ class TrackMetadata:
             "frameRate": self.frame_rate,
             "preset": self.preset,
             "params": dict(self.params),
+            **({} if self.causal is None else {"causal": self.causal}),
+            **({} if self.shift is None else {"shift": self.shift}),
             "generator": self.generator,
         }
 

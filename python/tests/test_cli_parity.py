@@ -103,6 +103,10 @@ def test_formats_and_rigs_are_byte_identical(inputs, tmp_path, format_name, rig)
         ["-f", "rhubarb-tsv", "--preset", "paper"],
         ["-f", "rhubarb-json", "--preset", "paper", "--extended-shapes", ""],
         ["-f", "rhubarb-tsv", "--extended-shapes", "GX"],
+        ["-f", "json", "--causal"],
+        ["-f", "csv", "--preset", "paper", "--causal"],
+        ["-f", "json", "--preset", "paper", "--frame-rate", "100"],
+        ["-f", "csv", "--frame-rate", "100", "--smoothness", "0.8"],
     ],
 )
 def test_options_are_byte_identical(inputs, tmp_path, options):

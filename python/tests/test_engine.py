@@ -26,7 +26,7 @@ def push_in_blocks(engine, samples, sizes):
 
 @pytest.mark.parametrize("preset", ["paper", "default"])
 def test_block_size_does_not_change_the_frames(preset):
-    whole = analyze_buffer(CLIP["samples"], CLIP["sampleRate"], preset=preset)
+    whole = analyze_buffer(CLIP["samples"], CLIP["sampleRate"], preset=preset, causal=True)
     for sizes in ([1], [128], [7, 1000, 3, 389], [len(CLIP["samples"])]):
         engine = LipSyncEngine(CLIP["sampleRate"], preset=preset)
         blocks = push_in_blocks(engine, CLIP["samples"], sizes)
@@ -83,14 +83,14 @@ def test_set_options_changes_parameters_without_losing_state():
 
 
 def test_hop_size_and_energies_and_spectrum():
-    frames = analyze_buffer(CLIP["samples"], CLIP["sampleRate"], preset="paper", hop_size=256, include_energies=True, include_spectrum=True)
+    frames = analyze_buffer(CLIP["samples"], CLIP["sampleRate"], preset="paper", hop_size=256, include_energies=True, include_spectrum=True, causal=True)
     assert frames.end[:3].tolist() == [256, 512, 768]
     assert frames.energies.shape == (len(frames), 4)
     assert frames.spectrum.shape == (len(frames), 512)
     frame = next(iter(frames))
     assert frame.time == 256 / CLIP["sampleRate"] and frame.energies.shape == (4,)
     # The default model: six features per frame and the power spectrum of its 16 ms window (353 samples -> 512).
-    frames = analyze_buffer(CLIP["samples"], CLIP["sampleRate"], preset="default", include_energies=True, include_spectrum=True)
+    frames = analyze_buffer(CLIP["samples"], CLIP["sampleRate"], preset="default", include_energies=True, include_spectrum=True, causal=True)
     assert frames.energies.shape == (len(frames), 6) and frames.spectrum.shape == (len(frames), 256)
     assert frames.end[:2].tolist() == [221, 441]  # 22050 / 100 = 220.5 rounds up, as in JavaScript
 

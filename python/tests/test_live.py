@@ -65,7 +65,7 @@ def receiver():
 
 def expected_frames():
     samples, rate = read_wav(SPEECH)
-    return analyze_buffer(samples, rate)
+    return analyze_buffer(samples, rate, causal=True)
 
 
 def test_osc_weights_arrive_every_frame(receiver):
@@ -125,7 +125,7 @@ def test_pacing_follows_audio_time():
 
     engine = LipSyncEngine(rate)
     sent = run_live(engine, [samples[:5000], samples[5000:]], lambda packet: sends.append((now[0], packet)), clock=lambda: now[0], sleep=sleep)
-    frames = analyze_buffer(samples, rate)
+    frames = analyze_buffer(samples, rate, causal=True)
     assert sent == len(frames) == len(sends)
     assert [at for at, _ in sends] == pytest.approx(frames.time.tolist(), abs=1e-12)
 

@@ -102,7 +102,7 @@ def verify_vector(name, tolerances):
     assert options.model == vector["params"]["model"]
     is_default_model = options.model == "default"
 
-    frames = analyze_buffer(samples, sample_rate, preset=vector["preset"], include_energies=True, include_spectrum=is_default_model)
+    frames = analyze_buffer(samples, sample_rate, preset=vector["preset"], include_energies=True, include_spectrum=is_default_model, causal=True)
     expected_ends = vector["frames"]["end"]
     assert frames.end.tolist() == expected_ends, f"{name}: the frame clock (end sample of each frame) differs"
     assert frames.time.tolist() == vector["frames"]["time"], f"{name}: frame times differ"

@@ -53,7 +53,7 @@ def test_a_number_fixes_the_bands():
 @pytest.mark.parametrize("sizes", [[64], [7, 1000, 3, 389], [441]])
 def test_block_size_does_not_change_the_estimate(sizes):
     samples = np.array(CHILD["samples"])
-    whole = analyze_buffer(samples, CHILD["sampleRate"], preset="default", include_energies=True)
+    whole = analyze_buffer(samples, CHILD["sampleRate"], preset="default", include_energies=True, causal=True)
     engine = LipSyncEngine(CHILD["sampleRate"], preset="default", include_energies=True)
     blocks, at, index = [], 0, 0
     while at < len(samples):
@@ -78,7 +78,7 @@ def test_set_options_keeps_what_was_heard_and_reset_forgets_it():
     engine.reset()
     assert engine.model.gamma == 1 and engine.model.vocal_tract.gamma == 1
     again = engine.push(samples)
-    fresh = analyze_buffer(samples, CHILD["sampleRate"], preset="default", include_energies=True)
+    fresh = analyze_buffer(samples, CHILD["sampleRate"], preset="default", include_energies=True, causal=True)
     assert np.array_equal(again.energies[:, 5], fresh.energies[:, 5]) and np.array_equal(again.weights, fresh.weights)
 
 
