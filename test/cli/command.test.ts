@@ -3,7 +3,7 @@ import { mkdirSync, readFileSync, readdirSync, writeFileSync, copyFileSync, exis
 import { join } from 'node:path';
 import { describe, expect, it, vi } from 'vitest';
 import * as THREE from 'three';
-import { analyzeBuffer, DEFAULT_PRESET, PRESETS, PRESET_NAMES } from '../../src/core/index.js';
+import { analyzeBuffer, DEFAULT_PRESET, OfflineAnalysis, PRESETS, PRESET_NAMES } from '../../src/core/index.js';
 import { FORMAT_NAMES } from '../../src/core/formats/index.js';
 import { RIGS, RIG_NAMES } from '../../src/core/rigs.js';
 import { readWav } from '../helpers/wav.js';
@@ -15,6 +15,12 @@ vi.setConfig({ testTimeout: 180_000 });
 
 const fixture = (name: string): string => new URL(`../fixtures/${name}`, import.meta.url).pathname;
 const speech44 = fixture('speech-44100.wav');
+
+function shiftOf(args: string[]): number {
+  const run = runCli(['analyze', speech44, '--frame-rate', '5', ...args]);
+  expect(run.status).toBe(0);
+  return JSON.parse(run.stdout).metadata.shift as number;
+}
 
 function noStackTrace(text: string): void {
   expect(text).not.toMatch(/^\s+at /m);
@@ -133,6 +139,34 @@ describe('lipsync analyze: one input to stdout', () => {
       });
     });
   }
+
+  it('writes the offline bake by default and the live frames with --causal, and says which in the metadata', () => {
+    const pcm = readWav(speech44);
+    const rate = PRESETS[DEFAULT_PRESET].frameRate;
+    for (const causal of [false, true]) {
+      const run = runCli(['analyze', speech44, '--frame-rate', String(rate), ...(causal ? ['--causal'] : [])]);
+      expect(run.status).toBe(0);
+      const parsed = JSON.parse(run.stdout);
+      const shift = causal ? 0 : new OfflineAnalysis(pcm.sampleRate).delaySeconds;
+      expect(parsed.metadata).toMatchObject({ causal, shift });
+      expect(Object.keys(parsed.metadata)).toEqual([
+        'source',
+        'duration',
+        'sampleRate',
+        'frameRate',
+        'preset',
+        'params',
+        'causal',
+        'shift',
+        'generator',
+        'rig',
+      ]);
+      const frames = analyzeBuffer(pcm.samples, pcm.sampleRate, { causal });
+      expect(parsed.frames).toHaveLength(frames.length + 1);
+      frames.forEach((frame, i) => expect((parsed.frames[i + 1] as number[])[3]).toBeCloseTo(frame.mouthOpen, 4));
+    }
+    expect(shiftOf(['--preset', 'paper'])).toBeCloseTo(512 / 44100 + 1.5 / 60, 6);
+  });
 
   it(`uses the library's default preset (${DEFAULT_PRESET}) when none is named`, () => {
     expect(JSON.parse(runCli(['analyze', speech44]).stdout).metadata.preset).toBe(DEFAULT_PRESET);
