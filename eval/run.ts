@@ -6,7 +6,10 @@
  *   --corpus DIR   corpus folder (default eval/corpus, the committed one)
  *   --out DIR      results folder (default eval/results)
  *   --no-wawa      skip wawa-lipsync in Chromium (it plays every file in real time)
- *   --variants a,b variants to run (default all: orig,44k1,48k,white20,speech20,formants85,formants120)
+ *   --variants a,b variants to run (default all: orig,44k1,48k,white20,speech20,formants85,formants120,
+ *                  and the microphone variants laptop,reverb,talker20,up44k1,up48k, which score only default,
+ *                  default (offline), paper and the volume baseline)
+ *   --zero-phase   also score `default (zero-phase)`, a forward-backward alternative to the offline shift
  *   --plot ID      item drawn in the SVG (default: the first item)
  *   --write-thresholds  only measure every preset on the committed corpus and rewrite
  *                  eval/baseline-thresholds.json (the regression floor of the tests)
@@ -18,6 +21,7 @@ import { PRESET_NAMES } from '../src/core/index.js';
 import { EvalError, loadCorpus, readVisemeTable, type CorpusItem } from './lib/corpus.js';
 import {
   makeVariant,
+  MIC_VARIANTS,
   runNodeSystems,
   scoreSystem,
   VARIANT_DOC,
@@ -41,6 +45,7 @@ interface Args {
   variants: VariantName[];
   plot: string | null;
   writeThresholds: boolean;
+  zeroPhase: boolean;
 }
 
 function parseArgs(argv: string[]): Args {
@@ -51,6 +56,7 @@ function parseArgs(argv: string[]): Args {
     variants: [...VARIANT_NAMES],
     plot: null,
     writeThresholds: false,
+    zeroPhase: false,
   };
   for (let i = 0; i < argv.length; i++) {
     const flag = argv[i] as string;
@@ -63,6 +69,7 @@ function parseArgs(argv: string[]): Args {
     else if (flag === '--out') args.out = resolve(value());
     else if (flag === '--no-wawa') args.wawa = false;
     else if (flag === '--write-thresholds') args.writeThresholds = true;
+    else if (flag === '--zero-phase') args.zeroPhase = true;
     else if (flag === '--plot') args.plot = value();
     else if (flag === '--variants') {
       const names = value().split(',');
@@ -74,7 +81,7 @@ function parseArgs(argv: string[]): Args {
       args.variants = names as VariantName[];
     } else
       throw new EvalError(
-        `unknown option "${flag}" (known: --corpus DIR, --out DIR, --no-wawa, --variants LIST, --plot ID, --write-thresholds)`,
+        `unknown option "${flag}" (known: --corpus DIR, --out DIR, --no-wawa, --variants LIST, --plot ID, --zero-phase, --write-thresholds)`,
       );
   }
   if (!args.variants.includes('orig')) args.variants.unshift('orig');
@@ -173,8 +180,13 @@ async function main(): Promise<void> {
   let origItems: CorpusItem[] = corpus.items;
   for (const variant of args.variants) {
     const items = variant === 'orig' ? corpus.items : makeVariant(corpus.items, variant);
+    if (items.length === 0) {
+      log(`${variant}: no items (every item is at 44.1 kHz or above), skipped`);
+      continue;
+    }
     if (variant === 'orig') origItems = items;
-    byVariant.set(variant, runNodeSystems(items, visemes.targets));
+    const systems = MIC_VARIANTS.includes(variant) ? 'core' : 'all';
+    byVariant.set(variant, runNodeSystems(items, visemes.targets, { systems, zeroPhase: args.zeroPhase }));
     log(`${variant}: node systems done (${((Date.now() - started) / 1000).toFixed(1)} s)`);
   }
   let wawaContextRate: number | null = null;

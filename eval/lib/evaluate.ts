@@ -1,4 +1,12 @@
-import { DEFAULT_PRESET, PRESETS, PRESET_NAMES, type LipSyncOptions, type PresetName } from '../../src/core/index.js';
+import {
+  DEFAULT_MODEL_TUNING,
+  DEFAULT_PRESET,
+  LipSyncEngine,
+  PRESETS,
+  PRESET_NAMES,
+  type LipSyncOptions,
+  type PresetName,
+} from '../../src/core/index.js';
 import type { CorpusItem } from './corpus.js';
 import { engineRun, engineTrack, volumeBaselineTrack } from './systems.js';
 import {
@@ -10,7 +18,23 @@ import {
   type VisemeClass,
   type VisemeTarget,
 } from './score.js';
-import { addNoise, resample, seedFor, speechPower, speechShapedNoise, whiteNoise } from './variants.js';
+import {
+  addNoise,
+  convolve,
+  filterCascade,
+  laptopMicrophoneFilters,
+  LAPTOP_MICROPHONE,
+  mixSecondTalker,
+  resample,
+  roomImpulseResponse,
+  ROOM,
+  SECOND_TALKER_DB,
+  secondTalkerIndex,
+  seedFor,
+  speechPower,
+  speechShapedNoise,
+  whiteNoise,
+} from './variants.js';
 
 /**
  * Vocal-tract factors tried for "paper, best γ per voice": ±40 % around the paper's female value,
@@ -23,7 +47,20 @@ export const GAMMA_GRID = [0.6, 0.7, 0.8, 0.9, 1, 1.1, 1.2, 1.3, 1.4] as const;
 export const NOISE_SNR_DB = 20;
 
 /** The variants the harness derives from a corpus. */
-export const VARIANT_NAMES = ['orig', '44k1', '48k', 'white20', 'speech20', 'formants85', 'formants120'] as const;
+export const VARIANT_NAMES = [
+  'orig',
+  '44k1',
+  '48k',
+  'white20',
+  'speech20',
+  'formants85',
+  'formants120',
+  'laptop',
+  'reverb',
+  'talker20',
+  'up44k1',
+  'up48k',
+] as const;
 /** One of {@link VARIANT_NAMES}. */
 export type VariantName = (typeof VARIANT_NAMES)[number];
 
@@ -38,14 +75,33 @@ export const VARIANT_DOC: Readonly<Record<VariantName, string>> = {
     'every frequency × 0.85 (played 15 % slower, resampled back to the file’s rate, labels stretched): a longer vocal tract, a deep voice',
   formants120:
     'every frequency × 1.2 (played 20 % faster, resampled back, labels compressed): a shorter vocal tract, a child-like voice',
+  laptop: `a laptop microphone: ${LAPTOP_MICROPHONE.highPassHz} Hz high-pass and ${LAPTOP_MICROPHONE.lowPassHz / 1000} kHz low-pass (2nd-order Butterworth each; no low-pass where the file has no such band), +${LAPTOP_MICROPHONE.shelfDb} dB high shelf at ${LAPTOP_MICROPHONE.shelfHz / 1000} kHz`,
+  reverb: `room reverberation: convolved with a generated impulse response (direct sound + seeded exponentially decaying noise, RT60 ${ROOM.rt60} s, direct-to-reverberant ratio ${ROOM.drrDb} dB)`,
+  talker20: `a second talker ${SECOND_TALKER_DB} dB below the speech: another item of the corpus (another voice where there is one), resampled, repeated to the item's length, mixed`,
+  up44k1:
+    'only the items below 44.1 kHz (8/16 kHz recordings), resampled to 44100 Hz: what a browser’s 44.1 kHz context makes of them',
+  up48k: 'only the items below 44.1 kHz, resampled to 48000 Hz',
 };
+
+/** The variants of a user's microphone and room (recorded-speech conditions); `--mic-variants` adds them. */
+export const MIC_VARIANTS: readonly VariantName[] = ['laptop', 'reverb', 'talker20', 'up44k1', 'up48k'];
 
 /** Frequency factor of each formant-scaling variant. */
 export const FORMANT_SCALE: Readonly<Partial<Record<VariantName, number>>> = { formants85: 0.85, formants120: 1.2 };
 
-/** Makes one variant of every item; labels are unchanged except for the formant-scaling variants. */
+/**
+ * Makes one variant of every item (of the items below 44.1 kHz for `up44k1` and `up48k`); labels are unchanged
+ * except for the formant-scaling variants.
+ */
 export function makeVariant(items: readonly CorpusItem[], variant: VariantName): CorpusItem[] {
-  return items.map((item) => {
+  if (variant === 'up44k1' || variant === 'up48k') {
+    const rate = variant === 'up44k1' ? 44100 : 48000;
+    return items
+      .filter((item) => item.sampleRate < 44100)
+      .map((item) => ({ ...item, samples: resample(item.samples, item.sampleRate, rate), sampleRate: rate, variant }));
+  }
+  const voices = items.map((item) => item.voice);
+  return items.map((item, index) => {
     let { samples, sampleRate } = item;
     const scale = FORMANT_SCALE[variant];
     if (scale !== undefined) {
@@ -65,6 +121,13 @@ export function makeVariant(items: readonly CorpusItem[], variant: VariantName):
           ? whiteNoise(samples.length, seed)
           : speechShapedNoise(samples, sampleRate, item.labels, seed);
       samples = addNoise(samples, noise, speechPower(samples, sampleRate, item.labels), NOISE_SNR_DB);
+    } else if (variant === 'laptop') {
+      samples = filterCascade(samples, laptopMicrophoneFilters(sampleRate));
+    } else if (variant === 'reverb') {
+      samples = convolve(samples, roomImpulseResponse(sampleRate, ROOM.rt60, seedFor(`${item.id}/${variant}`)));
+    } else if (variant === 'talker20') {
+      const other = secondTalkerIndex(voices, index);
+      if (other !== null) samples = mixSecondTalker(samples, sampleRate, item.labels, items[other] as CorpusItem);
     }
     return { ...item, samples, sampleRate, variant, duration: item.duration };
   });
@@ -128,13 +191,79 @@ function describeOptions(options: LipSyncOptions): string {
  */
 export const OFFLINE_PRESETS: readonly PresetName[] = [...new Set<PresetName>([DEFAULT_PRESET, 'paper'])];
 
+/**
+ * An alternative offline bake, for comparison with the shift (`--zero-phase`): the default model's causal frames
+ * run through its attack/release smoother a second time, backwards in time, so that the smoothing's delay cancels
+ * (a forward-backward, zero-phase pass; it smooths twice as much), then shifted earlier by half the window only.
+ */
+export function zeroPhaseTrack(item: CorpusItem): Track {
+  const preset = PRESETS[DEFAULT_PRESET];
+  const engine = new LipSyncEngine(item.sampleRate, { preset: DEFAULT_PRESET });
+  const hop = engine.hopSeconds;
+  const releaseS = -1 / 60 / Math.log(preset.smoothing);
+  const attackS = releaseS * DEFAULT_MODEL_TUNING.attackRatio;
+  const attack = 1 - Math.exp(-hop / attackS);
+  const release = 1 - Math.exp(-hop / releaseS);
+  // Half the window: the full delay minus the smoothing's (the delay with τ = 0 is the window's alone).
+  const window = new LipSyncEngine(item.sampleRate, { preset: DEFAULT_PRESET, smoothing: 0 }).delaySeconds;
+  const causal = engineTrack(item, { preset: DEFAULT_PRESET });
+  const backward = (values: ArrayLike<number>) => {
+    const out = new Float64Array(values.length);
+    let state = 0;
+    for (let i = values.length - 1; i >= 0; i--) {
+      const target = values[i] as number;
+      state += (target - state) * (target > state ? attack : release);
+      out[i] = state;
+    }
+    return out;
+  };
+  // Shift by whole hops and a linear interpolation, as the bake does.
+  const shift = (values: ArrayLike<number>) =>
+    Float64Array.from({ length: values.length }, (_, i) => {
+      const position = i + window / hop;
+      const j = Math.floor(position);
+      const f = position - j;
+      const a = values[Math.min(j, values.length - 1)] as number;
+      const b = values[Math.min(j + 1, values.length - 1)] as number;
+      return a + (b - a) * f;
+    });
+  return {
+    times: causal.times,
+    kiss: shift(backward(causal.kiss)),
+    lipsClosed: shift(backward(causal.lipsClosed)),
+    mouthOpen: shift(backward(causal.mouthOpen)),
+  };
+}
+
+/** Which systems {@link runNodeSystems} runs. */
+export interface SystemChoice {
+  /**
+   * `all` (default): every preset, `default γ1`, the offline rows, paper with the best γ per voice, the volume
+   * baseline; `core`: the default preset live and offline, `paper` and the volume baseline (the microphone variants).
+   */
+  readonly systems?: 'all' | 'core';
+  /** Also the forward-backward alternative to the offline shift, `default (zero-phase)`. */
+  readonly zeroPhase?: boolean;
+}
+
 /** The engine-based and baseline systems (everything that runs in Node). */
 export function runNodeSystems(
   items: readonly CorpusItem[],
   targets: Readonly<Record<VisemeClass, VisemeTarget>>,
+  choice: SystemChoice = {},
 ): SystemResult[] {
   const results: SystemResult[] = [];
+  const core = choice.systems === 'core';
+  const volume = () =>
+    scoreSystem(
+      'volume (ChatVRM)',
+      'peak |x| of the last 2048 samples every 1/60 s, s = 1/(1+e^(−45v+5)), mouthOpen = s if s ≥ 0.1 else 0',
+      items,
+      items.map((item) => volumeBaselineTrack(item)),
+      targets,
+    );
   for (const name of PRESET_NAMES) {
+    if (core && name !== DEFAULT_PRESET && name !== 'paper') continue;
     const runs = items.map((item) => engineRun(item, { preset: name }));
     const tracks = runs.map((run) => run.track);
     const result = scoreSystem(
@@ -144,18 +273,30 @@ export function runNodeSystems(
       tracks,
       targets,
     );
-    const offline = OFFLINE_PRESETS.includes(name)
-      ? [
-          scoreSystem(
-            `${name} (offline)`,
-            `preset "${name}", offline bake (frames aligned with the audio: shifted by the analysis delay)`,
-            items,
-            items.map((item) => engineTrack(item, { preset: name, causal: false })),
-            targets,
-          ),
-        ]
-      : [];
-    if (PRESETS[name].vocalTract !== 'auto') {
+    const offline =
+      OFFLINE_PRESETS.includes(name) && !(core && name !== DEFAULT_PRESET)
+        ? [
+            scoreSystem(
+              `${name} (offline)`,
+              `preset "${name}", offline bake (frames aligned with the audio: shifted by the analysis delay)`,
+              items,
+              items.map((item) => engineTrack(item, { preset: name, causal: false })),
+              targets,
+            ),
+            ...(choice.zeroPhase && name === DEFAULT_PRESET
+              ? [
+                  scoreSystem(
+                    `${name} (zero-phase)`,
+                    `preset "${name}": its smoothing run again backwards (forward-backward) and half the window shifted, an alternative to the offline shift`,
+                    items,
+                    items.map((item) => zeroPhaseTrack(item)),
+                    targets,
+                  ),
+                ]
+              : []),
+          ]
+        : [];
+    if (PRESETS[name].vocalTract !== 'auto' || core) {
       results.push(result, ...offline);
       continue;
     }
@@ -184,6 +325,7 @@ export function runNodeSystems(
       ),
     );
   }
+  if (core) return [...results, volume()];
   const paper = PRESETS.paper;
   const sameAsPaperAt = (gamma: number) =>
     PRESET_NAMES.some((name) => {
@@ -245,14 +387,6 @@ export function runNodeSystems(
     ),
     gammaPerVoice,
   });
-  results.push(
-    scoreSystem(
-      'volume (ChatVRM)',
-      'peak |x| of the last 2048 samples every 1/60 s, s = 1/(1+e^(−45v+5)), mouthOpen = s if s ≥ 0.1 else 0',
-      items,
-      items.map((item) => volumeBaselineTrack(item)),
-      targets,
-    ),
-  );
+  results.push(volume());
   return results;
 }

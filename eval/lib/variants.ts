@@ -165,3 +165,229 @@ export function seedFor(text: string): number {
   for (let i = 0; i < text.length; i++) hash = Math.imul(hash ^ text.charCodeAt(i), 0x01000193);
   return hash >>> 0;
 }
+
+/** Biquad coefficients, normalised (a0 = 1): y[n] = b0·x[n] + b1·x[n−1] + b2·x[n−2] − a1·y[n−1] − a2·y[n−2]. */
+export interface Biquad {
+  readonly b0: number;
+  readonly b1: number;
+  readonly b2: number;
+  readonly a1: number;
+  readonly a2: number;
+}
+
+function normalised(b0: number, b1: number, b2: number, a0: number, a1: number, a2: number): Biquad {
+  return { b0: b0 / a0, b1: b1 / a0, b2: b2 / a0, a1: a1 / a0, a2: a2 / a0 };
+}
+
+/** Second-order high-pass (R. Bristow-Johnson's cookbook), cut-off `hz`, quality `q` (1/√2: Butterworth). */
+export function highPass(hz: number, sampleRate: number, q = Math.SQRT1_2): Biquad {
+  const w = (2 * Math.PI * hz) / sampleRate;
+  const alpha = Math.sin(w) / (2 * q);
+  const c = Math.cos(w);
+  return normalised((1 + c) / 2, -(1 + c), (1 + c) / 2, 1 + alpha, -2 * c, 1 - alpha);
+}
+
+/** Second-order low-pass (cookbook), cut-off `hz`, quality `q` (1/√2: Butterworth). */
+export function lowPass(hz: number, sampleRate: number, q = Math.SQRT1_2): Biquad {
+  const w = (2 * Math.PI * hz) / sampleRate;
+  const alpha = Math.sin(w) / (2 * q);
+  const c = Math.cos(w);
+  return normalised((1 - c) / 2, 1 - c, (1 - c) / 2, 1 + alpha, -2 * c, 1 - alpha);
+}
+
+/** High shelf (cookbook, shelf slope S = 1): `gainDb` above `hz`, 0 dB well below, half the gain at `hz`. */
+export function highShelf(hz: number, sampleRate: number, gainDb: number): Biquad {
+  const a = 10 ** (gainDb / 40);
+  const w = (2 * Math.PI * hz) / sampleRate;
+  const c = Math.cos(w);
+  const alpha = (Math.sin(w) / 2) * Math.SQRT2; // S = 1
+  const root = 2 * Math.sqrt(a) * alpha;
+  return normalised(
+    a * (a + 1 + (a - 1) * c + root),
+    -2 * a * (a - 1 + (a + 1) * c),
+    a * (a + 1 + (a - 1) * c - root),
+    a + 1 - (a - 1) * c + root,
+    2 * (a - 1 - (a + 1) * c),
+    a + 1 - (a - 1) * c - root,
+  );
+}
+
+/** Magnitude response of a cascade of biquads at `hz`, in dB. */
+export function responseDb(filters: readonly Biquad[], hz: number, sampleRate: number): number {
+  const w = (2 * Math.PI * hz) / sampleRate;
+  let db = 0;
+  for (const f of filters) {
+    // H(e^{jw}) = (b0 + b1 e^{-jw} + b2 e^{-2jw}) / (1 + a1 e^{-jw} + a2 e^{-2jw})
+    const nr = f.b0 + f.b1 * Math.cos(w) + f.b2 * Math.cos(2 * w);
+    const ni = -f.b1 * Math.sin(w) - f.b2 * Math.sin(2 * w);
+    const dr = 1 + f.a1 * Math.cos(w) + f.a2 * Math.cos(2 * w);
+    const di = -f.a1 * Math.sin(w) - f.a2 * Math.sin(2 * w);
+    db += 10 * Math.log10((nr * nr + ni * ni) / (dr * dr + di * di));
+  }
+  return db;
+}
+
+/** Runs the samples through a cascade of biquads (state in float64, zero initial state). */
+export function filterCascade(samples: Float32Array, filters: readonly Biquad[]): Float32Array {
+  let current = Float64Array.from(samples);
+  for (const f of filters) {
+    const out = new Float64Array(current.length);
+    let x1 = 0;
+    let x2 = 0;
+    let y1 = 0;
+    let y2 = 0;
+    for (let n = 0; n < current.length; n++) {
+      const x = current[n] as number;
+      const y = f.b0 * x + f.b1 * x1 + f.b2 * x2 - f.a1 * y1 - f.a2 * y2;
+      x2 = x1;
+      x1 = x;
+      y2 = y1;
+      y1 = y;
+      out[n] = y;
+    }
+    current = out;
+  }
+  return Float32Array.from(current);
+}
+
+/**
+ * The laptop-microphone response of the `laptop` variant: a 200 Hz second-order Butterworth high-pass (small
+ * capsule, no bass), a 7 kHz second-order Butterworth low-pass (the built-in microphone path's band limit; left
+ * out when 7 kHz is above 0.45 of the sample rate, where the file has no such band anyway) and a tilt: a +6 dB
+ * high shelf at 2 kHz (cookbook, S = 1; the bright, thin sound of a MEMS microphone in a laptop lid).
+ */
+export const LAPTOP_MICROPHONE = { highPassHz: 200, lowPassHz: 7000, shelfHz: 2000, shelfDb: 6 } as const;
+
+/** The biquads of {@link LAPTOP_MICROPHONE} at a sample rate. */
+export function laptopMicrophoneFilters(sampleRate: number): Biquad[] {
+  const m = LAPTOP_MICROPHONE;
+  const filters = [highPass(m.highPassHz, sampleRate)];
+  if (m.lowPassHz < 0.45 * sampleRate) filters.push(lowPass(m.lowPassHz, sampleRate));
+  if (m.shelfHz < 0.45 * sampleRate) filters.push(highShelf(m.shelfHz, sampleRate, m.shelfDb));
+  return filters;
+}
+
+/** Room of the `reverb` variant: reverberation time RT60 in s and direct-to-reverberant energy ratio in dB. */
+export const ROOM = { rt60: 0.4, drrDb: 0 } as const;
+
+/**
+ * A generated room impulse response: the direct sound (1 at n = 0) and a diffuse tail of seeded Gaussian noise
+ * from n = 1 whose amplitude falls 60 dB in `rt60` seconds (× 10^(−3n / (rt60·fs))), cut where it is 60 dB
+ * down, scaled so that the tail's energy is `drrDb` below the direct sound's.
+ */
+export function roomImpulseResponse(sampleRate: number, rt60: number, seed: number, drrDb: number = ROOM.drrDb) {
+  const length = Math.max(2, Math.round(rt60 * sampleRate));
+  const noise = whiteNoise(length, seed);
+  const out = new Float32Array(length);
+  const decay = (-3 * Math.LN10) / (rt60 * sampleRate); // ln of the amplitude factor per sample
+  let energy = 0;
+  const tail = new Float64Array(length);
+  for (let n = 1; n < length; n++) {
+    tail[n] = (noise[n] as number) * Math.exp(decay * n);
+    energy += (tail[n] as number) ** 2;
+  }
+  const gain = Math.sqrt(10 ** (-drrDb / 10) / energy);
+  out[0] = 1;
+  for (let n = 1; n < length; n++) out[n] = (tail[n] as number) * gain;
+  return out;
+}
+
+/** Linear convolution by FFT, cut to the input's length (the reverberation after the file's end is dropped). */
+export function convolve(samples: Float32Array, impulse: Float32Array): Float32Array {
+  let size = 4;
+  while (size < samples.length + impulse.length) size *= 2;
+  const fft = new FFT(size);
+  const a = new Float64Array(size);
+  a.set(samples);
+  const b = new Float64Array(size);
+  b.set(impulse);
+  const sa = fft.createComplexArray() as number[];
+  const sb = fft.createComplexArray() as number[];
+  fft.realTransform(sa, a);
+  fft.completeSpectrum(sa);
+  fft.realTransform(sb, b);
+  fft.completeSpectrum(sb);
+  for (let k = 0; k < size; k++) {
+    const re = (sa[2 * k] as number) * (sb[2 * k] as number) - (sa[2 * k + 1] as number) * (sb[2 * k + 1] as number);
+    const im = (sa[2 * k] as number) * (sb[2 * k + 1] as number) + (sa[2 * k + 1] as number) * (sb[2 * k] as number);
+    sa[2 * k] = re;
+    sa[2 * k + 1] = im;
+  }
+  const product = fft.createComplexArray() as number[];
+  fft.inverseTransform(product, sa);
+  const out = new Float32Array(samples.length);
+  for (let i = 0; i < out.length; i++) out[i] = product[2 * i] as number;
+  return out;
+}
+
+/**
+ * Reverberation time of an impulse response from Schroeder's backward-integrated energy decay curve: the slope of
+ * the curve between −5 and −25 dB (T20), extrapolated to 60 dB, in s.
+ */
+export function reverberationTime(impulse: Float32Array, sampleRate: number): number {
+  const edc = new Float64Array(impulse.length);
+  let sum = 0;
+  for (let n = impulse.length - 1; n >= 0; n--) {
+    sum += (impulse[n] as number) ** 2;
+    edc[n] = sum;
+  }
+  // The decay of the tail: the direct sound's step is left out of the reference.
+  const total = edc[1] as number;
+  let sx = 0;
+  let sy = 0;
+  let sxx = 0;
+  let sxy = 0;
+  let count = 0;
+  for (let n = 1; n < impulse.length; n++) {
+    const db = 10 * Math.log10((edc[n] as number) / total);
+    if (db > -5 || db < -25) continue;
+    const t = n / sampleRate;
+    sx += t;
+    sy += db;
+    sxx += t * t;
+    sxy += t * db;
+    count++;
+  }
+  const slope = (count * sxy - sx * sy) / (count * sxx - sx * sx); // dB per s
+  return -60 / slope;
+}
+
+/** Level of the second talker of the `talker20` variant below the item's speech, in dB (speech power over speech power). */
+export const SECOND_TALKER_DB = 20;
+
+/**
+ * Mixes a second talker into `samples`: `other` resampled to `sampleRate`, repeated to cover the whole item from
+ * its first sample, scaled so that its speech power (over its own non-silence labels) is `levelDb` below the
+ * item's.
+ */
+export function mixSecondTalker(
+  samples: Float32Array,
+  sampleRate: number,
+  labels: readonly PhoneInterval[],
+  other: { readonly samples: Float32Array; readonly sampleRate: number; readonly labels: readonly PhoneInterval[] },
+  levelDb: number = SECOND_TALKER_DB,
+): Float32Array {
+  const voice = resample(other.samples, other.sampleRate, sampleRate);
+  const own = speechPower(samples, sampleRate, labels);
+  const theirs = speechPower(voice, sampleRate, other.labels);
+  const gain = theirs > 0 ? Math.sqrt(own / theirs / 10 ** (levelDb / 10)) : 0;
+  const out = new Float32Array(samples.length);
+  for (let i = 0; i < out.length; i++) out[i] = (samples[i] as number) + gain * (voice[i % voice.length] as number);
+  return out;
+}
+
+/**
+ * The item mixed in as the second talker of item `index`: starting half the corpus away (so that neighbouring
+ * items get different talkers), the first item of another voice; the item half the corpus away if every item has
+ * the same voice; none for a corpus of one item.
+ */
+export function secondTalkerIndex(voices: readonly string[], index: number): number | null {
+  const n = voices.length;
+  if (n < 2) return null;
+  const start = (index + Math.max(1, Math.floor(n / 2))) % n;
+  for (let step = 0; step < n; step++) {
+    const j = (start + step) % n;
+    if (voices[j] !== voices[index]) return j;
+  }
+  return start === index ? (index + 1) % n : start;
+}
