@@ -1,4 +1,3 @@
-import { LipSyncError } from './errors.js';
 import { PaperModel } from './paper-model.js';
 import { DefaultModel } from './default-model.js';
 import { assertSampleRate, resolveOptions, type LipSyncOptions, type ResolvedOptions } from './options.js';

@@ -1,0 +1,167 @@
+import { describe, expect, it } from 'vitest';
+import {
+  convolve,
+  filterCascade,
+  laptopMicrophoneFilters,
+  mixSecondTalker,
+  responseDb,
+  reverberationTime,
+  roomImpulseResponse,
+  ROOM,
+  secondTalkerIndex,
+  speechPower,
+} from '../../eval/lib/variants.js';
+import { makeVariant, MIC_VARIANTS, VARIANT_DOC } from '../../eval/lib/evaluate.js';
+import type { CorpusItem } from '../../eval/lib/corpus.js';
+import type { PhoneInterval } from '../../eval/lib/score.js';
+
+function tone(rate: number, hz: number, seconds = 0.5): Float32Array {
+  return Float32Array.from({ length: Math.round(rate * seconds) }, (_, n) => Math.sin((2 * Math.PI * hz * n) / rate));
+}
+
+/** Gain in dB of a steady tone through a filter (the second half, after the transient). */
+function gainDb(rate: number, hz: number): number {
+  const input = tone(rate, hz);
+  const output = filterCascade(input, laptopMicrophoneFilters(rate));
+  const half = input.length >> 1;
+  let pin = 0;
+  let pout = 0;
+  for (let n = half; n < input.length; n++) {
+    pin += (input[n] as number) ** 2;
+    pout += (output[n] as number) ** 2;
+  }
+  return 10 * Math.log10(pout / pin);
+}
+
+const labels = (duration: number): PhoneInterval[] => [
+  { start: 0, end: 0.1, phone: 'sil', sourcePhone: 'sil', viseme: 'sil' },
+  { start: 0.1, end: duration - 0.1, phone: 'a', sourcePhone: 'a', viseme: 'open' },
+  { start: duration - 0.1, end: duration, phone: 'sil', sourcePhone: 'sil', viseme: 'sil' },
+];
+
+function item(id: string, voice: string, rate: number, hz: number, amplitude = 0.3): CorpusItem {
+  const samples = tone(rate, hz, 1).map((v) => v * amplitude);
+  return {
+    id,
+    voice,
+    lang: 'en',
+    sex: 'F',
+    text: id,
+    phoneSetName: 'mbrola-sampa',
+    variant: 'orig',
+    sampleRate: rate,
+    samples,
+    duration: 1,
+    labels: labels(1),
+  } as unknown as CorpusItem;
+}
+
+describe('laptop microphone variant', () => {
+  it('passes the speech band, cuts below 200 Hz and above 7 kHz, and tilts +6 dB above 2 kHz', () => {
+    for (const rate of [16000, 44100]) {
+      const filters = laptopMicrophoneFilters(rate);
+      expect(responseDb(filters, 200, rate)).toBeCloseTo(-3 + responseDb([filters[2]!], 200, rate), 1);
+      expect(gainDb(rate, 50)).toBeLessThan(-20);
+      expect(Math.abs(gainDb(rate, 500))).toBeLessThan(1);
+      expect(gainDb(rate, 2000)).toBeCloseTo(responseDb(filters, 2000, rate), 1);
+      expect(responseDb(filters, 2000, rate)).toBeGreaterThan(2);
+      expect(responseDb(filters, 2000, rate)).toBeLessThan(4);
+      expect(gainDb(rate, 5000)).toBeGreaterThan(4.5);
+    }
+    // 7 kHz: the low-pass's −3 dB point on top of the shelf's +6 dB.
+    expect(responseDb(laptopMicrophoneFilters(44100), 7000, 44100)).toBeCloseTo(3, 0);
+    expect(gainDb(44100, 14000)).toBeLessThan(-5);
+    // At 8 kHz there is no 7 kHz band: high-pass and shelf only.
+    expect(laptopMicrophoneFilters(8000)).toHaveLength(2);
+  });
+
+  it('is deterministic', () => {
+    const input = tone(16000, 440);
+    expect(filterCascade(input, laptopMicrophoneFilters(16000))).toEqual(
+      filterCascade(input, laptopMicrophoneFilters(16000)),
+    );
+  });
+});
+
+describe('room reverberation variant', () => {
+  it('has the stated RT60 and direct-to-reverberant ratio, from a fixed seed', () => {
+    for (const rate of [8000, 16000, 48000]) {
+      const ir = roomImpulseResponse(rate, ROOM.rt60, 42);
+      expect(ir[0]).toBe(1);
+      expect(reverberationTime(ir, rate)).toBeGreaterThan(ROOM.rt60 * 0.93);
+      expect(reverberationTime(ir, rate)).toBeLessThan(ROOM.rt60 * 1.07);
+      const tail = ir.subarray(1).reduce((s, v) => s + v * v, 0);
+      expect(10 * Math.log10(1 / tail)).toBeCloseTo(ROOM.drrDb, 4);
+      expect(roomImpulseResponse(rate, ROOM.rt60, 42)).toEqual(ir);
+      expect(roomImpulseResponse(rate, ROOM.rt60, 43)).not.toEqual(ir);
+    }
+    expect(reverberationTime(roomImpulseResponse(16000, 0.8, 1), 16000)).toBeCloseTo(0.8, 1);
+  });
+
+  it('convolves exactly (an impulse gives the IR back; the length is the input’s)', () => {
+    const ir = roomImpulseResponse(8000, 0.1, 5);
+    const impulse = new Float32Array(2000);
+    impulse[10] = 1;
+    const out = convolve(impulse, ir);
+    expect(out).toHaveLength(2000);
+    for (let n = 0; n < ir.length; n++) expect(out[10 + n]).toBeCloseTo(ir[n] as number, 5);
+    expect(out[5]).toBeCloseTo(0, 6);
+  });
+});
+
+describe('second talker variant', () => {
+  it('adds another voice exactly 20 dB below the speech, repeated to the item’s length', () => {
+    const target = item('a', 'v1', 16000, 300);
+    const other = { ...item('b', 'v2', 8000, 700, 0.05), samples: tone(8000, 700, 0.6).map((v) => v * 0.05) };
+    other.labels.splice(0, 3, ...labels(0.6));
+    const mixed = mixSecondTalker(target.samples, 16000, target.labels, other);
+    const added = mixed.map((v, i) => v - (target.samples[i] as number));
+    const ratio = speechPower(target.samples, 16000, target.labels) / speechPower(added, 16000, other.labels);
+    expect(10 * Math.log10(ratio)).toBeCloseTo(20, 1);
+    // Repeated: the 0.6 s voice starts again at 0.6 s.
+    expect(added[9600 + 100]).toBeCloseTo(added[100] as number, 5);
+    expect(mixSecondTalker(target.samples, 16000, target.labels, other)).toEqual(mixed);
+  });
+
+  it('takes another voice half the corpus away, else another item', () => {
+    expect(secondTalkerIndex(['a', 'a', 'b', 'b'], 0)).toBe(2);
+    expect(secondTalkerIndex(['a', 'a', 'b', 'b'], 2)).toBe(0);
+    expect(secondTalkerIndex(['a', 'a', 'a', 'b'], 0)).toBe(3);
+    expect(secondTalkerIndex(['a', 'a', 'a'], 1)).toBe(2);
+    expect(secondTalkerIndex(['a', 'a'], 0)).toBe(1);
+    expect(secondTalkerIndex(['a'], 0)).toBeNull();
+  });
+});
+
+describe('makeVariant for the microphone variants', () => {
+  const items = [item('a', 'v1', 8000, 300), item('b', 'v2', 16000, 500), item('c', 'v3', 48000, 400)];
+  it('resamples only the items below 44.1 kHz in up44k1 and up48k', () => {
+    for (const [variant, rate] of [
+      ['up44k1', 44100],
+      ['up48k', 48000],
+    ] as const) {
+      const out = makeVariant(items, variant);
+      expect(out.map((i) => i.id)).toEqual(['a', 'b']);
+      for (const i of out) {
+        expect(i.sampleRate).toBe(rate);
+        expect(i.samples.length).toBe(rate);
+      }
+    }
+  });
+
+  it('keeps every item, its rate, length and labels in laptop, reverb and talker20, deterministically', () => {
+    for (const variant of ['laptop', 'reverb', 'talker20'] as const) {
+      const out = makeVariant(items, variant);
+      expect(out).toHaveLength(3);
+      out.forEach((i, k) => {
+        const original = items[k] as CorpusItem;
+        expect(i.sampleRate).toBe(original.sampleRate);
+        expect(i.samples.length).toBe(original.samples.length);
+        expect(i.labels).toEqual(original.labels);
+        expect(i.samples).not.toEqual(original.samples);
+      });
+      expect(makeVariant(items, variant)).toEqual(out);
+    }
+    expect(MIC_VARIANTS.every((v) => VARIANT_DOC[v].length > 0)).toBe(true);
+  });
+});
