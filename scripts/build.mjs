@@ -27,7 +27,9 @@ await build({
   platform: 'neutral',
   mainFields: ['main'],
   target: 'es2022',
-  banner: { js: `// fft.js ${fftPackage.version} by ${fftPackage.author}, ${fftPackage.license} licence, converted to ESM.` },
+  banner: {
+    js: `// fft.js ${fftPackage.version} by ${fftPackage.author}, ${fftPackage.license} licence, converted to ESM.`,
+  },
   logLevel: 'warning',
 });
 const fftModule = path('dist/core/fft.js');

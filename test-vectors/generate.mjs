@@ -294,7 +294,7 @@ for (const input of inputs) {
   const { sampleRate, samples } = input;
   const options = resolveOptions({ preset: 'default', includeSpectrum: true });
   const frames = analyzeBuffer(Float32Array.from(samples), sampleRate, {
-      causal: true,
+    causal: true,
     preset: 'default',
     includeEnergies: true,
     includeSpectrum: true,

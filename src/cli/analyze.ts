@@ -69,7 +69,8 @@ export async function analyzeFile(
     },
     onProgress,
   );
-  if (result.samples === 0 || analysis === null || builder === null) throw new InputError('no audio samples in the file');
+  if (result.samples === 0 || analysis === null || builder === null)
+    throw new InputError('no audio samples in the file');
   const done = analysis as OfflineAnalysis;
   done.finish(onFrame);
   const resolved = done.engine.options;
