@@ -16,7 +16,12 @@ for (let h = 1; h * f0 < 5000; h++) {
   const gain = formants.reduce((g, [centre, bw]) => g + 1 / (1 + ((f - centre) / bw) ** 2), 0) / h;
   for (let i = 0; i < samples.length; i++) samples[i] += 0.08 * gain * Math.sin((2 * Math.PI * f * i) / sampleRate);
 }
-const frames = analyzeBuffer(samples, sampleRate, { preset: 'paper', includeSpectrum: true, includeEnergies: true });
+const frames = analyzeBuffer(samples, sampleRate, {
+  preset: 'paper',
+  causal: true,
+  includeSpectrum: true,
+  includeEnergies: true,
+});
 const frame = frames.at(-1);
 const preset = PRESETS.paper;
 const bins = bandBins(preset.bandEdges, 1, preset.fftSize, sampleRate);
