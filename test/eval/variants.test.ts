@@ -34,9 +34,9 @@ function gainDb(rate: number, hz: number): number {
 }
 
 const labels = (duration: number): PhoneInterval[] => [
-  { start: 0, end: 0.1, phone: 'sil', sourcePhone: 'sil', viseme: 'sil' },
-  { start: 0.1, end: duration - 0.1, phone: 'a', sourcePhone: 'a', viseme: 'open' },
-  { start: duration - 0.1, end: duration, phone: 'sil', sourcePhone: 'sil', viseme: 'sil' },
+  { start: 0, end: 0.1, phone: 'sil', viseme: 'sil' },
+  { start: 0.1, end: duration - 0.1, phone: 'a', viseme: 'open' },
+  { start: duration - 0.1, end: duration, phone: 'sil', viseme: 'sil' },
 ];
 
 function item(id: string, voice: string, rate: number, hz: number, amplitude = 0.3): CorpusItem {
@@ -112,8 +112,7 @@ describe('room reverberation variant', () => {
 describe('second talker variant', () => {
   it('adds another voice exactly 20 dB below the speech, repeated to the item’s length', () => {
     const target = item('a', 'v1', 16000, 300);
-    const other = { ...item('b', 'v2', 8000, 700, 0.05), samples: tone(8000, 700, 0.6).map((v) => v * 0.05) };
-    other.labels.splice(0, 3, ...labels(0.6));
+    const other = { samples: tone(8000, 700, 0.6).map((v) => v * 0.05), sampleRate: 8000, labels: labels(0.6) };
     const mixed = mixSecondTalker(target.samples, 16000, target.labels, other);
     const added = mixed.map((v, i) => v - (target.samples[i] as number));
     const ratio = speechPower(target.samples, 16000, target.labels) / speechPower(added, 16000, other.labels);
