@@ -27,7 +27,9 @@ def _one_pole_delay_hops(rate: float) -> float:
     return 0.0 if rate >= 1 else (1 - rate) / rate
 
 
-def analysis_delay_seconds(options: ResolvedOptions, history_length: int, sample_rate: float, hop_seconds: float) -> float:
+def analysis_delay_seconds(
+    options: ResolvedOptions, history_length: int, sample_rate: float, hop_seconds: float
+) -> float:
     """How late the engine's frames are against their audio, in seconds, from the preset's parameters.
 
     Half the analysis window (``history_length / 2`` samples: a frame's time is the end of its window)

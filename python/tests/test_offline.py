@@ -5,7 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from lipsync_live import PRESET_NAMES, LipSyncEngine, LipSyncError, OfflineAnalysis, analysis_delay_seconds, analyze_buffer, resolve_options
+from lipsync_live import (
+    PRESET_NAMES,
+    LipSyncEngine,
+    LipSyncError,
+    OfflineAnalysis,
+    analysis_delay_seconds,
+    analyze_buffer,
+    resolve_options,
+)
 from lipsync_live.wav import read_wav
 
 from conftest import FIXTURES_DIR
@@ -34,7 +42,8 @@ def test_delay_from_the_preset_parameters():
     release = -1 / 60 / math.log(0.4)
     poles = [math.exp(-0.01 / t) / (1 - math.exp(-0.01 / t)) for t in (release / 2, release)]
     expected = 128 / 16000 + (poles[0] + poles[1]) / 2 * 0.01
-    assert analysis_delay_seconds(resolve_options(preset="default"), 256, 16000, 0.01) == pytest.approx(expected, abs=1e-12)
+    delay = analysis_delay_seconds(resolve_options(preset="default"), 256, 16000, 0.01)
+    assert delay == pytest.approx(expected, abs=1e-12)
     assert OfflineAnalysis(16000).delay_seconds == pytest.approx(0.017319, abs=1e-9)
     assert OfflineAnalysis(16000, smoothing=0).delay_seconds == 0.008
     assert OfflineAnalysis(16000, causal=True).delay_seconds == 0
