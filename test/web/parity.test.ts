@@ -92,7 +92,10 @@ describe.each(BROWSERS)('%s', (name) => {
           expect(result.errors).toEqual([]);
           const nodeOptions =
             options.hopSize === undefined && options.frameRate === undefined ? { ...options, hopSize: 256 } : options;
-          const expected = analyzeBuffer(pcm.samples, pcm.sampleRate, nodeOptions);
+          const expected = analyzeBuffer(pcm.samples, pcm.sampleRate, {
+            ...nodeOptions,
+            causal: true,
+          }); /* live = causal */
           expect(expected.length).toBeGreaterThan(100);
           // The context renders whole 128-sample quanta, so a hop that ends in the last partial quantum adds frames past the audio.
           const duration = pcm.samples.length / pcm.sampleRate;
@@ -147,7 +150,7 @@ describe.each(BROWSERS)('%s', (name) => {
         engine.push(speech48.samples.subarray(split), (frame) => expected.push(copyFrame(frame)));
         expect(result.frames.length).toBe(expected.length);
         expect(maxWeightDifference(result.frames, expected)).toBeLessThanOrEqual(1e-4);
-        const unchanged = analyzeBuffer(speech48.samples, 48000, { hopSize: 256 });
+        const unchanged = analyzeBuffer(speech48.samples, 48000, { causal: true, hopSize: 256 });
         expect(maxWeightDifference(result.frames, unchanged)).toBeGreaterThan(0.05);
       },
       60_000,
@@ -165,7 +168,7 @@ describe.each(BROWSERS)('%s', (name) => {
           ([url, hop]) => window.T.renderAnalyserOffline(url, 48000, { preset: 'paper' }, hop),
           ['/speech-48000.f32', hop] as const,
         );
-        const expected = analyzeBuffer(speech48.samples, 48000, { preset: 'paper', hopSize: hop });
+        const expected = analyzeBuffer(speech48.samples, 48000, { causal: true, preset: 'paper', hopSize: hop });
         expect(frames.length).toBeGreaterThan(200);
         const count = Math.min(frames.length, expected.length);
         const worst = maxWeightDifference(frames.slice(0, count), expected.slice(0, count));
