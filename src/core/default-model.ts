@@ -15,8 +15,12 @@ export const DEFAULT_MODEL_TUNING = {
   openBand: [700, 2500],
   /** Low band of the rounding balance in Hz at γ = 1. */
   lowBand: [300, 900],
-  /** High band of the rounding balance in Hz at γ = 1. */
-  highBand: [1800, 3000],
+  /**
+   * High band of the rounding balance in Hz at γ = 1: F3 (and the F2 of front vowels), which rounding and
+   * r-colouring lower out of it. (1.8–3 kHz also held the F2 of /ɑ ʌ/ and of a fronted /u/, and missed the /ɝ/ of
+   * American English.)
+   */
+  highBand: [2400, 3000],
   /** Fricative band in Hz at γ = 1 (clamped at Nyquist). */
   fricativeBand: [3500, 8000],
   /** Band below the first formant of open vowels, in Hz at γ = 1 (F1 of /i u/, nasal murmur). */
@@ -24,11 +28,11 @@ export const DEFAULT_MODEL_TUNING = {
   /** Band of the first formant of open vowels, in Hz at γ = 1 (F1 of /a/ ≈ 850 Hz). */
   f1HighBand: [550, 1100],
   /** F1 balance (high over low band) where the jaw weight starts rising, in dB. */
-  f1StartDb: -5,
+  f1StartDb: -10,
   /** Span of the F1 balance from jaw weight `f1Floor` to 1, in dB. */
-  f1SpanDb: 20,
-  /** Jaw weight at or below `f1StartDb`: how far a close vowel still opens the mouth. */
-  f1Floor: 0.3,
+  f1SpanDb: 25,
+  /** Jaw weight at or below `f1StartDb` (a nasal murmur); a close vowel (about −5 dB) gets 0.36. */
+  f1Floor: 0.2,
   /** Voicing band used for the speech gate and level, in Hz. */
   speechBand: [250, 4000],
   /** How fast the noise floor may rise during speech, in dB/s (it falls at once). */
@@ -53,8 +57,19 @@ export const DEFAULT_MODEL_TUNING = {
   gateLowDb: 6,
   /** SNR over the noise floor where the speech gate is fully open, in dB. */
   gateHighDb: 14,
-  /** Rounding balance (low band over high band) where kiss starts, in dB: the median of unrounded vowels. */
-  roundStartDb: 20,
+  /**
+   * The voice's reference rounding balance before any vowel is heard, in dB (low band over high band; about the
+   * median of the vowel nuclei of the synthetic voices and of a telephone voice).
+   */
+  roundReferenceDb: 20,
+  /**
+   * How fast the reference follows the median of the vowel nuclei's rounding balance, in dB per s of vowel
+   * nuclei (a sign step per frame: up when the frame's balance is above it, down when below). It takes away
+   * the voice's and the microphone's spectral tilt, which shifts the balance of every vowel alike.
+   */
+  roundAdaptDbPerS: 10,
+  /** Rounding balance above the reference where kiss starts, in dB. */
+  roundStartDb: 0,
   /** Span of the rounding balance from kiss 0 to kiss 1, in dB. */
   roundSpanDb: 12,
   /** Fricative balance (fricative band over open band) where lipsClosed starts, in dB. */
@@ -65,7 +80,7 @@ export const DEFAULT_MODEL_TUNING = {
    * Kiss also needs some jaw-band level (a voiced vowel, not a nasal murmur before speech): it is scaled by
    * the jaw-band level (0–1 over the open range) times this gain, clamped to 1; 0 switches the factor off.
    */
-  kissLevelGain: 2,
+  kissLevelGain: 4,
   /** Attack time constant as a fraction of the release time constant. */
   attackRatio: 0.5,
   /** With γ automatic, frames whose speech gate is at least this open feed the estimate (0–1). */
@@ -100,13 +115,14 @@ function nextPowerOfTwo(value: number): number {
  * it needs no hand tuning. Per frame, on a 16 ms Hann window (power spectrum, no temporal smoothing):
  *
  * - band powers in dB: jaw band 0.7–2.5 kHz (F1 region above the voicing band), rounding bands
- *   0.3–0.9 and 1.8–3 kHz, F1 bands 0.2–0.5 and 0.55–1.1 kHz, fricative band 3.5–8 kHz, speech band 0.25–4 kHz;
+ *   0.3–0.9 and 2.4–3 kHz, F1 bands 0.2–0.5 and 0.55–1.1 kHz, fricative band 3.5–8 kHz, speech band 0.25–4 kHz;
  * - a noise floor that falls at once and rises slowly, and a running speech peak that rises at once and
  *   decays slowly, so any input level maps to the same mouth range (δ becomes a trim);
  * - a soft speech gate: open when the speech band is well above its floor and within 35 dB of the peak;
  * - mouthOpen = jaw-band level within 30 dB of its running peak × a first-formant weight (open vowels have
  *   a high F1) × the gate;
- * - kiss = the low-over-high rounding balance (rounding lowers F2) × the gate × a little jaw-band level;
+ * - kiss = the low-over-high rounding balance (rounding lowers F2 and F3) above a running reference (the
+ *   median balance of the voice's vowel nuclei, which takes away spectral tilt) × the gate × a little jaw-band level;
  * - lipsClosed = fricative-over-jaw balance × the fricative band's own gate × the speech gate;
  * - attack/release smoothing with time constants in seconds, applied per hop of audio time, so any
  *   frame rate gives the same motion (τ keeps the paper's meaning at 60 frames/s).
@@ -151,6 +167,7 @@ export class DefaultModel {
   private smoothOpen = 0;
   private smoothKiss = 0;
   private smoothClosed = 0;
+  private roundReference: number = DEFAULT_MODEL_TUNING.roundReferenceDb;
 
   /**
    * @param options - Resolved engine options.
@@ -222,6 +239,7 @@ export class DefaultModel {
     this.vocalTract.reset();
     if (this.autoGamma) this.setGamma(this.vocalTract.gamma);
     this.primed = false;
+    this.roundReference = DEFAULT_MODEL_TUNING.roundReferenceDb;
     this.framesSeen = 0;
     this.sawDigitalSilence = false;
     this.smoothOpen = this.smoothKiss = this.smoothClosed = 0;
@@ -294,18 +312,22 @@ export class DefaultModel {
     const openLevel = clamp01((openDb - this.openPeak + t.openRangeDb) / t.openRangeDb);
     const openTarget = openLevel * gate * jawWeight;
 
-    // Rounding lowers F2 (and F3): energy moves from 1.8–3 kHz down to 0.3–0.9 kHz. The balance is a level
-    // ratio, so it needs no per-speaker calibration; its spread across voices is small next to its vowel contrast.
+    // Rounding lowers F2 and F3: energy leaves 2.4–3 kHz while the F1 region (0.3–0.9 kHz) keeps it. The
+    // balance is a level ratio, so it needs no calibration of the level; the voice's (and microphone's)
+    // spectral tilt shifts it for every vowel alike, which the running reference takes away.
     const rounding = lowDb - highDb;
     const voicedVowel = t.kissLevelGain > 0 ? clamp01(openLevel * t.kissLevelGain) : 1;
-    const kissTarget = clamp01((rounding - t.roundStartDb) / t.roundSpanDb) * gate * voicedVowel;
+    const kissTarget = clamp01((rounding - this.roundReference - t.roundStartDb) / t.roundSpanDb) * gate * voicedVowel;
+    const vowelNucleus = gate >= t.vowelGate && openLevel >= t.vowelLevel;
+    // The reference walks towards the median balance of the voice's vowel nuclei (most of them unrounded).
+    if (vowelNucleus) this.roundReference += (rounding > this.roundReference ? 1 : -1) * t.roundAdaptDbPerS * dt;
 
     this.sinceMeasured += dt;
     const settled = this.measuredSeconds >= t.gammaSettleSeconds;
     const interval = t.gammaSettledIntervalMs / 1000;
     // The margin keeps a hop that divides the interval from slipping to the next frame by rounding.
     const due = !settled || this.sinceMeasured >= interval - 1e-9;
-    if (this.autoGamma && due && gate >= t.vowelGate && openLevel >= t.vowelLevel) {
+    if (this.autoGamma && due && vowelNucleus) {
       this.sinceMeasured = 0;
       const spacing = this.formantSpacing.measure(power);
       if (Number.isFinite(spacing)) this.measuredSeconds += dt;
