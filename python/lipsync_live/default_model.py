@@ -4,7 +4,8 @@ A noise-floor-tracked, self-normalising version of the paper's band-energy idea.
 16 ms Hann window: band powers in dB (jaw / F1 region, a low and a high band for rounding, a
 fricative band, two F1 bands, a voicing band); a noise floor per band that falls at once and rises
 slowly and a running speech peak that rises at once and decays slowly; a soft speech gate; the
-three weights from level and balances; attack/release smoothing in audio time. With gamma ``'auto'``
+three weights from level and balances (the rounding balance above a running reference: the median of the
+voice's vowel nuclei, tracked by sign steps); attack/release smoothing in audio time. With gamma ``'auto'``
 (the default preset's) the vowel frames feed :class:`~lipsync_live.vocal_tract.VocalTractEstimator` and
 the band edges follow its estimate; a number for gamma fixes them.
 
@@ -31,13 +32,13 @@ DEFAULT_MODEL_TUNING = MappingProxyType(
         "windowMs": 16,
         "openBand": (700, 2500),
         "lowBand": (300, 900),
-        "highBand": (1800, 3000),
+        "highBand": (2400, 3000),
         "fricativeBand": (3500, 8000),
         "f1LowBand": (200, 500),
         "f1HighBand": (550, 1100),
-        "f1StartDb": -5,
-        "f1SpanDb": 20,
-        "f1Floor": 0.3,
+        "f1StartDb": -10,
+        "f1SpanDb": 25,
+        "f1Floor": 0.2,
         "speechBand": (250, 4000),
         "floorRiseDbPerS": 3,
         "peakDecayDbPerS": 4,
@@ -50,11 +51,13 @@ DEFAULT_MODEL_TUNING = MappingProxyType(
         "relativeGateSpanDb": 10,
         "gateLowDb": 6,
         "gateHighDb": 14,
-        "roundStartDb": 20,
+        "roundReferenceDb": 20,
+        "roundAdaptDbPerS": 10,
+        "roundStartDb": 0,
         "roundSpanDb": 12,
         "fricativeStartDb": -10,
         "fricativeSpanDb": 15,
-        "kissLevelGain": 2,
+        "kissLevelGain": 4,
         "attackRatio": 0.5,
         "vowelGate": 0.99,
         "vowelLevel": 0.5,
@@ -128,6 +131,8 @@ class DefaultModel:
         self.smooth_open = 0.0
         self.smooth_kiss = 0.0
         self.smooth_closed = 0.0
+        #: The voice's reference rounding balance in dB (the median of its vowel nuclei, tracked by sign steps).
+        self.round_reference = float(tuning["roundReferenceDb"])
         self.update(options, sample_rate, hop_seconds)
 
     def update(self, options: ResolvedOptions, sample_rate: float, hop_seconds: float) -> None:
@@ -170,6 +175,7 @@ class DefaultModel:
         if self.auto_gamma:
             self._set_gamma(self.vocal_tract.gamma)
         self.primed = False
+        self.round_reference = float(DEFAULT_MODEL_TUNING["roundReferenceDb"])
         self.frames_seen = 0
         self.saw_digital_silence = False
         self.smooth_open = self.smooth_kiss = self.smooth_closed = 0.0
@@ -251,11 +257,17 @@ class DefaultModel:
             open_level = _clamp01((open_db - self.open_peak + t["openRangeDb"]) / t["openRangeDb"])
             open_target = open_level * gate * jaw_weight
 
-            # Rounding lowers F2 (and F3): energy moves from the high band to the low band. The balance is a level
-            # ratio, so it needs no per-speaker calibration.
+            # Rounding lowers F2 and F3: energy leaves 2.4-3 kHz while the F1 region keeps it. The voice's (and the
+            # microphone's) spectral tilt shifts the balance of every vowel alike: the running reference takes it away.
             rounding = low_db - high_db
             voiced_vowel = _clamp01(open_level * t["kissLevelGain"]) if t["kissLevelGain"] > 0 else 1
-            kiss_target = _clamp01((rounding - t["roundStartDb"]) / t["roundSpanDb"]) * gate * voiced_vowel
+            kiss_target = (
+                _clamp01((rounding - self.round_reference - t["roundStartDb"]) / t["roundSpanDb"]) * gate * voiced_vowel
+            )
+            vowel_nucleus = gate >= t["vowelGate"] and open_level >= t["vowelLevel"]
+            # The reference walks towards the median balance of the voice's vowel nuclei (most of them unrounded).
+            if vowel_nucleus:
+                self.round_reference += (1 if rounding > self.round_reference else -1) * t["roundAdaptDbPerS"] * dt
 
             self.since_measured += dt
             settled = self.measured_seconds >= t["gammaSettleSeconds"]
@@ -263,7 +275,7 @@ class DefaultModel:
             # Every vowel frame until 1 s of them gave formants, then one per settled interval (the margin keeps a
             # hop that divides the interval from slipping to the next frame by rounding).
             due = not settled or self.since_measured >= interval - 1e-9
-            if self.auto_gamma and due and gate >= t["vowelGate"] and open_level >= t["vowelLevel"]:
+            if self.auto_gamma and due and vowel_nucleus:
                 self.since_measured = 0.0
                 spacing = self.formant_spacing.measure(power[index])
                 if math.isfinite(spacing):

@@ -77,6 +77,49 @@ describe('the default preset', () => {
     for (const f of frames.filter((f) => f.time < 0.49)) expect(f.mouthOpen).toBe(0);
   });
 
+  it('rounds /u/ and not /a/ whatever the spectral tilt of the voice or microphone (running rounding reference)', () => {
+    // /a/ and /u/ in turn (0.28 s, then 0.12 s of faint noise), flat, darkened (−6 dB/octave above 500 Hz)
+    // and brightened (+6 dB/octave): the tilt shifts every vowel's rounding balance alike.
+    const fs = 16000;
+    const segment = 0.4;
+    const flat = noise(fs * 6, 1e-4, 7);
+    const vowels = [
+      [800, 1200, 2500],
+      [300, 800, 2300],
+    ];
+    for (let s = 0; s * segment < 6; s++) {
+      const formants = vowels[s % 2] as number[];
+      const end = Math.min(flat.length, Math.round((s + 0.7) * segment * fs));
+      for (let h = 1; h * 150 < 7000; h++) {
+        const f = h * 150;
+        const gain = formants.reduce((g, formant) => g + 1 / (1 + ((f - formant) / 100) ** 2), 0) / h;
+        for (let i = Math.round(s * segment * fs); i < end; i++)
+          flat[i] = (flat[i] as number) + 0.1 * gain * Math.sin((2 * Math.PI * f * i) / fs);
+      }
+    }
+    const dark = new Float32Array(flat.length);
+    const pole = Math.exp((-2 * Math.PI * 500) / fs);
+    let state = 0;
+    for (let i = 0; i < flat.length; i++) dark[i] = 3 * (state = (1 - pole) * (flat[i] as number) + pole * state);
+    const bright = flat.map((x, i) => x - 0.95 * (i > 0 ? (flat[i - 1] as number) : 0));
+    for (const [name, input] of [
+      ['flat', flat],
+      ['dark', dark],
+      ['bright', bright],
+    ] as const) {
+      const frames = analyzeBuffer(input, fs);
+      const kissOf = (vowel: number) => {
+        const inside = frames.filter((f) => {
+          const at = (f.time - 0.05) % segment;
+          return f.time > 3 && Math.floor((f.time - 0.05) / segment) % 2 === vowel && at > 0.05 && at < 0.25;
+        });
+        return inside.reduce((sum, f) => sum + f.kiss, 0) / inside.length;
+      };
+      expect(kissOf(0), `${name}: /a/`).toBeLessThan(0.05);
+      expect(kissOf(1) - kissOf(0), `${name}: /u/ over /a/`).toBeGreaterThan(0.05);
+    }
+  });
+
   it('maps a quiet and a loud input to the same mouth (automatic level)', () => {
     const times = grid(4.3);
     const reference = holdAt(analyzeBuffer(speech.samples, 48000), times, 'mouthOpen');
