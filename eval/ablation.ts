@@ -27,6 +27,7 @@ const ABLATIONS: readonly {
   { name: 'no relative gate (peak assumption, 35 dB rule)', overrides: { initialPeakDb: -200, relativeGateDb: 200 } },
   { name: 'no noise-floor gate', overrides: { gateLowDb: -200, gateHighDb: -190 } },
   { name: 'kiss without the jaw-band level factor', overrides: { kissLevelGain: 0 } },
+  { name: 'kiss without the running rounding reference (fixed at 20 dB)', overrides: { roundAdaptDbPerS: 0 } },
   { name: '32 ms window instead of 16 ms', overrides: { windowMs: 32 } },
 ];
 
