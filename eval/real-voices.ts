@@ -70,7 +70,9 @@ for (const dir of corpora) {
   console.log('|---|---|---|---|---|---|---|---|---|');
   for (const variant of variants) {
     const items = corpus.items.map((item) => variantOf(item, variant));
-    const scores = items.map((item) => scoreItem(item, engineRun(item, { preset: 'default' }).track, corpus.visemes.targets));
+    const scores = items.map((item) =>
+      scoreItem(item, engineRun(item, { preset: 'default' }).track, corpus.visemes.targets),
+    );
     const groups = new Map<string, ItemScore[]>([['all', scores]]);
     items.forEach((item, i) => {
       for (const key of groupsOf(item)) (groups.get(key) ?? groups.set(key, []).get(key)!).push(scores[i] as ItemScore);
@@ -78,7 +80,9 @@ for (const dir of corpora) {
     const rank = (key: string) => (key === 'all' ? 0 : key.startsWith('sex') ? 1 : key.startsWith('voice') ? 3 : 2);
     for (const [key, group] of [...groups].sort((a, b) => rank(a[0]) - rank(b[0]) || a[0].localeCompare(b[0]))) {
       const p = poolScores(group);
-      console.log(`| ${variant} | ${key} | ${group.length} | ${f2(p.openR)} | ${p.bestLagMs > 0 ? '+' : ''}${p.bestLagMs} ms | ${f2(p.roundAuc)} | ${f2(p.closureRate)} | ${f2(p.restRate)} | ${f2(p.jitter)} |`);
+      console.log(
+        `| ${variant} | ${key} | ${group.length} | ${f2(p.openR)} | ${p.bestLagMs > 0 ? '+' : ''}${p.bestLagMs} ms | ${f2(p.roundAuc)} | ${f2(p.closureRate)} | ${f2(p.restRate)} | ${f2(p.jitter)} |`,
+      );
     }
   }
   if (!cue) continue;
@@ -122,8 +126,16 @@ for (const dir of corpora) {
     }
   }
   console.log(`\n## ${dir}: the rounding balance on vowels (window centred on each grid point)\n`);
-  console.log(`| voice | rounded / other points | ${Object.keys(bands).map((b) => `AUC ${b} | median other / rounded ${b}`).join(' | ')} |`);
-  console.log(`|---|---|${Object.keys(bands).map(() => '---|---').join('|')}|`);
+  console.log(
+    `| voice | rounded / other points | ${Object.keys(bands)
+      .map((b) => `AUC ${b} | median other / rounded ${b}`)
+      .join(' | ')} |`,
+  );
+  console.log(
+    `|---|---|${Object.keys(bands)
+      .map(() => '---|---')
+      .join('|')}|`,
+  );
   const median = (v: number[]) => {
     const s = [...v].sort((a, b) => a - b);
     return s.length ? (s[s.length >> 1] as number) : Number.NaN;
@@ -134,6 +146,8 @@ for (const dir of corpora) {
       const neg = list.filter((r) => !r.round).map((r) => r.values[b] as number);
       return `${f2(auc(pos, neg))} | ${median(neg).toFixed(1)} / ${median(pos).toFixed(1)} dB`;
     });
-    console.log(`| ${voice} | ${list.filter((r) => r.round).length} / ${list.filter((r) => !r.round).length} | ${cells.join(' | ')} |`);
+    console.log(
+      `| ${voice} | ${list.filter((r) => r.round).length} / ${list.filter((r) => !r.round).length} | ${cells.join(' | ')} |`,
+    );
   }
 }
