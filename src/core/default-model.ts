@@ -17,8 +17,8 @@ export const DEFAULT_MODEL_TUNING = {
   lowBand: [300, 900],
   /**
    * High band of the rounding balance in Hz at γ = 1: F3 (and the F2 of front vowels), which rounding and
-   * r-colouring lower out of it. (1.8–3 kHz also held the F2 of /ɑ ʌ/ and of a fronted /u/, and missed the /ɝ/ of
-   * American English.)
+   * r-colouring lower out of it. (With 1.8–3 kHz the /ɝ/ and the fronted /u/ of American English looked unrounded:
+   * their F2 stays in 1.8–2.4 kHz while their F3 leaves 2.4–3 kHz.)
    */
   highBand: [2400, 3000],
   /** Fricative band in Hz at γ = 1 (clamped at Nyquist). */
