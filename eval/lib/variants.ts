@@ -1,5 +1,6 @@
 import FFT from 'fft.js';
 import type { PhoneInterval } from './score.js';
+import { seededRandom } from '../../src/core/random.js';
 
 /** Zero crossings of the windowed-sinc kernel on each side of its centre. */
 export const RESAMPLER_ZERO_CROSSINGS = 24;
@@ -45,18 +46,6 @@ export function resample(samples: Float32Array, fromRate: number, toRate: number
     out[i] = sum;
   }
   return out;
-}
-
-/** A seeded uniform generator in [0, 1) (mulberry32): the same seed gives the same noise everywhere. */
-export function seededRandom(seed: number): () => number {
-  let state = seed >>> 0;
-  return () => {
-    state = (state + 0x6d2b79f5) >>> 0;
-    let t = state;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
 }
 
 /** Gaussian white noise of unit variance (Box–Muller on {@link seededRandom}). */

@@ -1,5 +1,6 @@
 import type { Object3D } from 'three';
 import { EYES } from './head-shapes.js';
+import { seededRandom } from '../core/random.js';
 
 /**
  * The built-in head's idle life: blinks, gaze shifts and a slow sway of the whole head. It moves
@@ -72,18 +73,6 @@ export interface IdleRig {
 export function setLidsClosed(lids: readonly Object3D[], amount: number): void {
   const closed = Math.min(1, Math.max(0, amount));
   for (const lid of lids) lid.rotation.x = EYES.lidOpenAngle + (EYES.lidClosedAngle - EYES.lidOpenAngle) * closed;
-}
-
-/** A small deterministic pseudo-random generator (mulberry32) so the idle motion repeats for a seed. */
-function seededRandom(seed: number): () => number {
-  let state = seed >>> 0;
-  return () => {
-    state = (state + 0x6d2b79f5) >>> 0;
-    let t = state;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
 }
 
 function sway(terms: readonly SwayTerm[], t: number): number {
