@@ -233,8 +233,7 @@ class LipSyncEngine:
                 "sensitivity": current.sensitivity,
                 "smoothing": current.smoothing,
                 "vocal_tract": current.vocal_tract,
-                "fft_size": current.fft_size,
-                "band_edges": current.band_edges,
+                **({"fft_size": current.fft_size, "band_edges": current.band_edges} if current.model == "paper" else {}),
                 "include_energies": current.include_energies,
                 "include_spectrum": current.include_spectrum,
             }

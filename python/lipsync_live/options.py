@@ -169,6 +169,15 @@ def resolve_options(
     for index, edge in enumerate(edges):
         if not _is_number(edge) or not math.isfinite(edge) or edge < 0 or (index > 0 and edge <= edges[index - 1]):
             raise LipSyncError(f"band_edges must be increasing frequencies >= 0 Hz (got {list(edges)})")
+    # The default model sizes its window in milliseconds (16 ms at any rate) and places its bands itself: a window
+    # length or band edges given for it would be silently ignored, so they are refused.
+    if values["model"] == "default":
+        for name, given in (("fft_size", fft_size), ("band_edges", band_edges)):
+            if given is not None:
+                raise LipSyncError(
+                    f'{name} does not apply to the default model (preset "{preset_name}" uses a 16 ms window and'
+                    ' its own bands); use preset "paper" to set it'
+                )
     return ResolvedOptions(
         preset=preset_name,
         model=values["model"],

@@ -115,3 +115,17 @@ def test_bad_options_raise_prefixed_errors(kwargs, fragment):
 def test_bad_sample_rate():
     with pytest.raises(LipSyncError, match="sample_rate must be a number in"):
         LipSyncEngine(100)
+
+
+@pytest.mark.parametrize("options, name", [({"fft_size": 2048}, "fft_size"), ({"band_edges": [0, 400, 800]}, "band_edges")])
+def test_options_that_do_not_apply_to_the_default_model_are_refused(options, name):
+    with pytest.raises(LipSyncError, match=f"{name} does not apply to the default model"):
+        LipSyncEngine(44100, **options)
+    engine = LipSyncEngine(44100, preset="paper")
+    with pytest.raises(LipSyncError, match="does not apply to the default model"):
+        engine.set_options(preset="default", **options)
+    assert engine.options.preset == "paper"
+    assert LipSyncEngine(44100, preset="paper", **options).options.preset == "paper"
+    default = LipSyncEngine(44100)
+    default.set_options(sensitivity=0.6)
+    assert default.options.sensitivity == 0.6

@@ -132,6 +132,17 @@ export function resolveOptions(options: LipSyncOptions = {}): ResolvedOptions {
       throw new LipSyncError(`bandEdges must be increasing frequencies ≥ 0 Hz (got [${bandEdges.join(', ')}])`);
     }
   }
+  // The default model sizes its window in milliseconds (16 ms at any rate) and places its bands itself: a window
+  // length or band edges given for it would be silently ignored, so they are refused.
+  if (preset.model === 'default') {
+    for (const key of ['fftSize', 'bandEdges'] as const) {
+      if (options[key] !== undefined) {
+        throw new LipSyncError(
+          `${key} does not apply to the default model (preset "${presetName}" uses a 16 ms window and its own bands); use preset "paper" to set it`,
+        );
+      }
+    }
+  }
   return {
     preset: presetName,
     model: preset.model,
@@ -181,8 +192,7 @@ export function mergeOptions(current: ResolvedOptions, changes: LipSyncOptions):
           sensitivity: current.sensitivity,
           smoothing: current.smoothing,
           vocalTract: current.vocalTract,
-          fftSize: current.fftSize,
-          bandEdges: current.bandEdges,
+          ...(current.model === 'paper' ? { fftSize: current.fftSize, bandEdges: current.bandEdges } : {}),
           includeEnergies: current.includeEnergies,
           includeSpectrum: current.includeSpectrum,
           ...(current.hopSize !== null ? { hopSize: current.hopSize } : { frameRate: current.frameRate as number }),

@@ -126,6 +126,29 @@ describe('LipSyncEngine.setOptions', () => {
   });
 });
 
+describe('options that do not apply to the chosen model', () => {
+  it.each([
+    [{ fftSize: 2048 }, 'fftSize'],
+    [{ bandEdges: [0, 400, 800, 3000, 6000] }, 'bandEdges'],
+  ])('%j is refused under the default model (it was silently ignored)', (options, key) => {
+    expect(() => new LipSyncEngine(44100, options)).toThrow(
+      `lipsync-live: ${key} does not apply to the default model (preset "default" uses a 16 ms window and its own bands); use preset "paper" to set it`,
+    );
+    const engine = new LipSyncEngine(44100, { preset: 'paper' });
+    expect(() => engine.setOptions({ preset: 'default', ...options })).toThrow(/does not apply to the default model/);
+    expect(engine.options.preset).toBe('paper');
+  });
+
+  it('still takes them with a paper preset, and other changes under default keep working', () => {
+    expect(new LipSyncEngine(44100, { preset: 'paper', fftSize: 2048 }).options.fftSize).toBe(2048);
+    const engine = new LipSyncEngine(44100);
+    engine.setOptions({ sensitivity: 0.6 });
+    engine.setOptions({ preset: 'paper', fftSize: 512 });
+    engine.setOptions({ preset: 'default' });
+    expect([engine.options.preset, engine.options.sensitivity]).toEqual(['default', 0.5]);
+  });
+});
+
 describe('option errors', () => {
   it.each([
     [{ fftSize: 1000 }, 'lipsync-live: fftSize must be a power of two between 32 and 32768 (got 1000)'],
