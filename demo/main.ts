@@ -153,10 +153,10 @@ const vocalTractAuto = element<HTMLInputElement>('vocalTract-auto');
 function gammaIsAuto(): boolean {
   return vocalTractAuto.checked && PRESETS[presetSelect.value as PresetName].model === 'default';
 }
-/** The γ in use: the live estimate (the frame's energies[5]) when automatic, else the slider's. */
+/** The γ in use: the live estimate (the frame's `features.vocalTract`) when automatic, else the slider's. */
 function gammaInUse(): number {
   if (!gammaIsAuto()) return Number(sliders.vocalTract.value);
-  const estimate = lipsync?.weights.energies?.[5];
+  const estimate = lipsync?.weights.features?.vocalTract;
   return typeof estimate === 'number' && Number.isFinite(estimate) ? estimate : 1;
 }
 

@@ -24,7 +24,7 @@ export function engineTrack(audio: Audio, options: AnalyzeOptions): Track {
 export function engineRun(audio: Audio, options: AnalyzeOptions): { track: Track; finalGamma: number } {
   const frames = analyzeBuffer(audio.samples, audio.sampleRate, { causal: true, ...options, includeEnergies: true });
   const last = frames[frames.length - 1];
-  const finalGamma = last?.energies && last.energies.length === 6 ? (last.energies[5] as number) : Number.NaN;
+  const finalGamma = last?.features?.vocalTract ?? Number.NaN;
   return {
     track: {
       times: Float64Array.from(frames, (f) => f.time),

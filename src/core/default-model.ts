@@ -127,6 +127,58 @@ function nextPowerOfTwo(value: number): number {
  * - attack/release smoothing with time constants in seconds, applied per hop of audio time, so any
  *   frame rate gives the same motion (τ keeps the paper's meaning at 60 frames/s).
  */
+/**
+ * The default model's features of one frame, by name (the same six values as the frame's `energies` array, in the
+ * order of {@link DEFAULT_FEATURE_NAMES}).
+ */
+export interface DefaultModelFeatures {
+  /** Speech band over its noise floor, in dB (0 before any signal). */
+  speechSnrDb: number;
+  /** Jaw-band level relative to its running peak, in dB (≤ 0). */
+  jawLevelDb: number;
+  /** Rounding balance: the low band over the high band, in dB (higher = more rounded). */
+  roundingBalanceDb: number;
+  /** Fricative balance: the 3.5–8 kHz band over the jaw band, in dB. */
+  fricativeBalanceDb: number;
+  /** The speech gate, 0 (silence or noise) … 1 (speech). */
+  gate: number;
+  /** The vocal-tract factor γ in use (the estimate when `vocalTract` is `'auto'`). */
+  vocalTract: number;
+}
+
+/** Names of the default model's features, in the order its `energies` array holds them. */
+export const DEFAULT_FEATURE_NAMES = [
+  'speechSnrDb',
+  'jawLevelDb',
+  'roundingBalanceDb',
+  'fricativeBalanceDb',
+  'gate',
+  'vocalTract',
+] as const satisfies readonly (keyof DefaultModelFeatures)[];
+
+/**
+ * Reads the default model's features from its `energies` array (as frames carry it, also across the worklet).
+ *
+ * @param energies - The six values, in the order of {@link DEFAULT_FEATURE_NAMES}.
+ * @param out - Filled in place; default a new object.
+ * @returns `out`.
+ */
+export function readDefaultFeatures(
+  energies: ArrayLike<number>,
+  out: DefaultModelFeatures = {
+    speechSnrDb: 0,
+    jawLevelDb: 0,
+    roundingBalanceDb: 0,
+    fricativeBalanceDb: 0,
+    gate: 0,
+    vocalTract: 1,
+  },
+): DefaultModelFeatures {
+  for (let i = 0; i < DEFAULT_FEATURE_NAMES.length; i++)
+    out[DEFAULT_FEATURE_NAMES[i] as keyof DefaultModelFeatures] = energies[i] as number;
+  return out;
+}
+
 export class DefaultModel {
   /** Samples of history the model reads per frame. */
   readonly historyLength: number;
@@ -138,6 +190,8 @@ export class DefaultModel {
    * Features of the last frame: [speech SNR dB, jaw level dB below peak, rounding balance dB, fricative balance dB, gate 0–1, γ in use].
    */
   readonly energies: Float64Array;
+  /** The same features by name, updated in place with {@link DefaultModel.energies}. */
+  readonly features: DefaultModelFeatures = readDefaultFeatures([0, 0, 0, 0, 0, 1]);
   private readonly fft: RealFft;
   private readonly window: Float64Array;
   private readonly input: Float64Array;
@@ -358,6 +412,7 @@ export class DefaultModel {
     e[3] = fricativeBalance;
     e[4] = gate;
     e[5] = this.gamma;
+    readDefaultFeatures(e, this.features);
     if (this.withSpectrum) {
       for (let k = 0; k < power.length; k++) this.processed[k] = toDb(power[k] as number);
     }

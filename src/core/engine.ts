@@ -1,5 +1,5 @@
 import { PaperModel } from './paper-model.js';
-import { DefaultModel } from './default-model.js';
+import { DefaultModel, type DefaultModelFeatures } from './default-model.js';
 import {
   assertSampleRate,
   mergeOptions,
@@ -20,8 +20,13 @@ import { analysisDelaySeconds } from './delay.js';
 export interface LipSyncFrame extends LipWeights {
   /** End of the analysed audio in seconds since the first sample pushed. */
   time: number;
-  /** Band energies E[m] (present when `includeEnergies` is set). */
+  /**
+   * Band energies E[m] (present when `includeEnergies` is set). Under the `default` model: its six features, in the
+   * order of `DEFAULT_FEATURE_NAMES` (read them by name from `features`).
+   */
   energies?: Float64Array;
+  /** The `default` model's features by name (present when `includeEnergies` is set and that model runs). */
+  features?: DefaultModelFeatures;
   /** Processed spectrum Ŷ[k], one value per FFT bin (present when `includeSpectrum` is set). */
   spectrum?: Float64Array;
 }
@@ -42,6 +47,7 @@ export function copyFrame(frame: Readonly<LipSyncFrame>): LipSyncFrame {
     mouthOpen: frame.mouthOpen,
   };
   if (frame.energies) copy.energies = frame.energies.slice();
+  if (frame.features) copy.features = { ...frame.features };
   if (frame.spectrum) copy.spectrum = frame.spectrum.slice();
   return copy;
 }
@@ -235,6 +241,8 @@ export class LipSyncEngine {
     const frame = this.frame;
     if (this.resolved.includeEnergies) frame.energies = this.model.energies;
     else delete frame.energies;
+    if (this.resolved.includeEnergies && this.model instanceof DefaultModel) frame.features = this.model.features;
+    else delete frame.features;
     if (this.resolved.includeSpectrum) frame.spectrum = this.model.processed;
     else delete frame.spectrum;
   }

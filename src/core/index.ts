@@ -27,7 +27,13 @@ export {
   type ResolvedOptions,
 } from './options.js';
 export { PaperModel, paperBandBins } from './paper-model.js';
-export { DefaultModel, DEFAULT_MODEL_TUNING } from './default-model.js';
+export {
+  DefaultModel,
+  DEFAULT_MODEL_TUNING,
+  DEFAULT_FEATURE_NAMES,
+  readDefaultFeatures,
+  type DefaultModelFeatures,
+} from './default-model.js';
 export {
   FormantSpacing,
   VocalTractEstimator,

@@ -124,6 +124,7 @@ export class OfflineAnalysis {
         out.mouthOpen = before.mouthOpen + (after.mouthOpen - before.mouthOpen) * f;
       }
       if (before.energies) out.energies = before.energies;
+      if (before.features) out.features = before.features;
       if (before.spectrum) out.spectrum = before.spectrum;
       pending.shift();
       onFrame(out);

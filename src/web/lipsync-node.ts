@@ -6,6 +6,7 @@ import {
   type ResolvedOptions,
 } from '../core/options.js';
 import type { LipWeights } from '../core/rules.js';
+import { readDefaultFeatures, type DefaultModelFeatures } from '../core/default-model.js';
 import { LipSyncError } from '../core/errors.js';
 import { DEFAULT_PRESET, PRESETS } from '../core/presets.js';
 import { LipSyncWebError, type WebErrorCode } from './errors.js';
@@ -38,8 +39,10 @@ export interface WebLipSyncFrame extends LipWeights {
   time: number;
   /** End of the analysed audio on the context clock (`AudioContext.currentTime`), in seconds. */
   contextTime: number;
-  /** Band energies E[m], when `includeEnergies` is set. */
+  /** Band energies E[m], when `includeEnergies` is set (under `default`: its six features, see `features`). */
   energies?: Float64Array;
+  /** The `default` model's features by name, when `includeEnergies` is set and that model runs. */
+  features?: DefaultModelFeatures;
   /** Processed spectrum Ŷ[k], when `includeSpectrum` is set. */
   spectrum?: Float64Array;
 }
@@ -129,6 +132,7 @@ export class LipSyncNode {
   private resolved: ResolvedOptions;
   private hopFromUser: boolean;
   private readonly latest: WebLipSyncFrame = restFrame();
+  private readonly latestFeatures = readDefaultFeatures([0, 0, 0, 0, 0, 1]);
   private currentState: LipSyncState;
   private error: LipSyncWebError | null = null;
   private readonly sources = new Set<AttachedSource>();
@@ -143,6 +147,10 @@ export class LipSyncNode {
   private readonly sink: FrameSink = {
     frame: () => {
       if (this.currentState === 'disposed' || this.endedSources) return;
+      const latest = this.latest;
+      if (latest.energies && this.resolved.model === 'default') {
+        latest.features = readDefaultFeatures(latest.energies, this.latestFeatures);
+      } else delete latest.features;
       if (this.emitter.listenerCount('frame') > 0) this.emitter.emit('frame', this.copyLatest());
       this.checkSources(); // a track stopped by code fires no 'ended' event: its readyState is checked per frame
     },
@@ -377,6 +385,7 @@ export class LipSyncNode {
       mouthOpen: latest.mouthOpen,
     };
     if (latest.energies) frame.energies = latest.energies.slice();
+    if (latest.features) frame.features = { ...latest.features };
     if (latest.spectrum) frame.spectrum = latest.spectrum.slice();
     return frame;
   }

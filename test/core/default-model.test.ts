@@ -183,3 +183,24 @@ describe('the default preset', () => {
     expect(got.at(-1)).toBeCloseTo(2, 6);
   });
 });
+
+describe('the default model features by name', () => {
+  it('are the six energies values in the order of DEFAULT_FEATURE_NAMES, copied with the frame', async () => {
+    const { analyzeBuffer, DEFAULT_FEATURE_NAMES, LipSyncEngine, copyFrame } = await import('../../src/core/index.js');
+    const rate = 16000;
+    const samples = new Float32Array(rate).map(
+      (_, i) => 0.3 * Math.sin((2 * Math.PI * 220 * i) / rate) * (i > 4000 ? 1 : 0),
+    );
+    const frames = analyzeBuffer(samples, rate, { includeEnergies: true, causal: true });
+    const last = frames[frames.length - 1];
+    expect(last?.features).toBeDefined();
+    expect(DEFAULT_FEATURE_NAMES.map((name) => last?.features?.[name])).toEqual([...(last?.energies ?? [])]);
+    expect(last?.features?.vocalTract).toBeGreaterThan(0.5);
+    const engine = new LipSyncEngine(rate, { includeEnergies: true });
+    const kept: ReturnType<typeof copyFrame>[] = [];
+    engine.push(samples, (frame) => kept.push(copyFrame(frame)));
+    expect(kept[0]?.features).not.toBe(kept[1]?.features);
+    expect(analyzeBuffer(samples, rate, { preset: 'paper', includeEnergies: true })[0]?.features).toBeUndefined();
+    expect(analyzeBuffer(samples, rate)[0]?.features).toBeUndefined();
+  });
+});
