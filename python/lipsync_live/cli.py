@@ -271,19 +271,28 @@ def analyze_file(path: str, options: dict, frame_rate: float, causal: bool = Fal
         sample_rate=sample_rate,
         frame_rate=frame_rate,
         preset=resolved.preset,
-        params={
-            "sensitivity": resolved.sensitivity,
-            "smoothing": resolved.smoothing,
-            "vocalTract": resolved.vocal_tract,
-            "fftSize": resolved.fft_size,
-            "analysisFrameRate": resolved.frame_rate if resolved.frame_rate is not None else sample_rate / resolved.hop_size,
-            "bandEdges": list(resolved.band_edges),
-        },
+        # What the model really uses: the paper's window and bands, or the default model's 16 ms window in samples.
+        params=_analysis_params(resolved, analysis.engine.window_samples, sample_rate),
         generator=GENERATOR,
         causal=analysis.causal,
         shift=analysis.delay_seconds,
     )
     return builder.finish(metadata)
+
+
+def _analysis_params(resolved, window_samples: int, sample_rate: float) -> dict:
+    """The metadata's analysis parameters, in the Node command's order."""
+    params = {"sensitivity": resolved.sensitivity, "smoothing": resolved.smoothing, "vocalTract": resolved.vocal_tract}
+    if resolved.model == "paper":
+        params["fftSize"] = resolved.fft_size
+    else:
+        params["windowSamples"] = window_samples
+    params["analysisFrameRate"] = (
+        resolved.frame_rate if resolved.frame_rate is not None else sample_rate / resolved.hop_size
+    )
+    if resolved.model == "paper":
+        params["bandEdges"] = list(resolved.band_edges)
+    return params
 
 
 def _without_extension(path: str) -> str:

@@ -196,6 +196,11 @@ class LipSyncEngine:
         return 1 / self._options.frame_rate
 
     @property
+    def window_samples(self) -> int:
+        """Samples each frame analyses: ``fft_size`` for the paper model, 16 ms of audio for the default model."""
+        return self._model.history_length
+
+    @property
     def model(self):
         """The analysis model in use (:class:`PaperModel` or :class:`~lipsync_live.default_model.DefaultModel`)."""
         return self._model

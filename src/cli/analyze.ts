@@ -80,13 +80,14 @@ export async function analyzeFile(
     sampleRate: result.sampleRate,
     frameRate: settings.frameRate,
     preset: resolved.preset,
+    // What the model really uses: the paper's window and bands, or the default model's 16 ms window in samples.
     params: {
       sensitivity: resolved.sensitivity,
       smoothing: resolved.smoothing,
       vocalTract: resolved.vocalTract,
-      fftSize: resolved.fftSize,
+      ...(resolved.model === 'paper' ? { fftSize: resolved.fftSize } : { windowSamples: done.engine.windowSamples }),
       analysisFrameRate: resolved.frameRate ?? result.sampleRate / (resolved.hopSize as number),
-      bandEdges: resolved.bandEdges,
+      ...(resolved.model === 'paper' ? { bandEdges: resolved.bandEdges } : {}),
     },
     causal: done.causal,
     shift: done.delaySeconds,

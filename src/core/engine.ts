@@ -113,6 +113,14 @@ export class LipSyncEngine {
   }
 
   /**
+   * Samples each frame analyses: `fftSize` for the paper model, 16 ms of audio for the default model (256 at
+   * 16 kHz, 706 at 44.1 kHz), whatever `options.fftSize` says.
+   */
+  get windowSamples(): number {
+    return this.model.historyLength;
+  }
+
+  /**
    * How late the frames are against the audio they describe, in seconds: half the analysis window plus the
    * group delay of the model's smoothing, from the options in force (see {@link analysisDelaySeconds}).
    * Offline analysis ({@link OfflineAnalysis}, `analyzeBuffer`) shifts the frames earlier by this much.

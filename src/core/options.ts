@@ -44,13 +44,16 @@ export interface ResolvedOptions {
   readonly smoothing: number;
   /** Vocal-tract factor γ, or `'auto'` (default model only). */
   readonly vocalTract: number | 'auto';
-  /** Window length in samples. */
+  /**
+   * Window length in samples of the paper model. The default model sizes its window in milliseconds and refuses an
+   * `fftSize`: here it keeps the preset's unused value; what it analyses is `LipSyncEngine.windowSamples`.
+   */
   readonly fftSize: number;
   /** Frames per second of audio time, or `null` when a hop in samples is set. */
   readonly frameRate: number | null;
   /** Hop in samples, or `null` when frames follow `frameRate`. */
   readonly hopSize: number | null;
-  /** Band edges in Hz at γ = 1. */
+  /** Band edges in Hz at γ = 1 of the paper model (the default model places its own bands and refuses them). */
   readonly bandEdges: readonly number[];
   /** Whether frames carry band energies. */
   readonly includeEnergies: boolean;
