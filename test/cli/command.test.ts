@@ -208,6 +208,10 @@ describe('lipsync analyze: one input to stdout', () => {
   it('applies the analysis options and records them in the metadata', () => {
     const base = JSON.parse(runCli(['analyze', speech44]).stdout);
     expect(base.metadata.params.vocalTract).toBe('auto');
+    // The default model's own window (16 ms at 44.1 kHz), not the paper's fftSize and band edges it does not use.
+    expect(base.metadata.params.windowSamples).toBe(706);
+    expect(base.metadata.params).not.toHaveProperty('fftSize');
+    expect(base.metadata.params).not.toHaveProperty('bandEdges');
     const fixed = JSON.parse(runCli(['analyze', speech44, '--vocal-tract', '1.1']).stdout);
     expect(fixed.metadata.params.vocalTract).toBe(1.1);
     expect(JSON.stringify(fixed.frames)).not.toBe(JSON.stringify(base.frames));
