@@ -34,7 +34,7 @@ import { mouthPlotSvg, type PlotSeries } from './lib/plot.js';
 import { gridLength, gridTargets, holdOnGrid, type PooledScore } from './lib/score.js';
 import { WAWA_VISEME_WEIGHTS } from './lib/systems.js';
 import { runWawa } from './lib/wawa.js';
-import { buildThresholdsFile } from './lib/regression.js';
+import { buildThresholdsFile, COMMITTED_CORPORA } from './lib/regression.js';
 
 const EVAL_DIR = fileURLToPath(new URL('.', import.meta.url));
 
@@ -162,12 +162,16 @@ async function main(): Promise<void> {
   const log = (line: string) => process.stderr.write(`eval: ${line}\n`);
   const visemes = readVisemeTable(join(EVAL_DIR, 'visemes.json'));
   if (args.writeThresholds) {
-    const file = buildThresholdsFile(loadCorpus(join(EVAL_DIR, 'corpus'), visemes).items, visemes);
-    writeFileSync(
-      join(EVAL_DIR, 'baseline-thresholds.json'),
-      JSON.stringify(file, null, 2).replace(/\[\s+([-\d.]+),\s+([-\d.]+)\s+\]/g, '[$1, $2]') + '\n',
-    );
-    log(`wrote eval/baseline-thresholds.json for ${Object.keys(file.presets).join(', ')}`);
+    // The synthetic committed corpus and the committed recorded-speech sample (which carries its own viseme table).
+    for (const [folder, output] of COMMITTED_CORPORA) {
+      const corpus = loadCorpus(join(EVAL_DIR, folder), folder === 'corpus' ? visemes : undefined);
+      const file = buildThresholdsFile(corpus.items, corpus.visemes, `eval/${folder}`);
+      writeFileSync(
+        join(EVAL_DIR, output),
+        JSON.stringify(file, null, 2).replace(/\[\s+([-\d.]+),\s+([-\d.]+)\s+\]/g, '[$1, $2]') + '\n',
+      );
+      log(`wrote eval/${output} for ${Object.keys(file.presets).join(', ')}`);
+    }
     return;
   }
   const corpus = loadCorpus(args.corpus, visemes);

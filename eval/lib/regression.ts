@@ -8,6 +8,12 @@ import { engineTrack } from './systems.js';
 export const REGRESSION_VARIANTS: readonly VariantName[] = ['orig', '48k', 'white20', 'formants120'];
 /** How far below the measured value a "higher is better" threshold sits. */
 export const REGRESSION_MARGIN = 0.02;
+
+/** The committed corpora the regression test covers (folder under eval/) and their thresholds files. */
+export const COMMITTED_CORPORA: readonly (readonly [string, string])[] = [
+  ['corpus', 'baseline-thresholds.json'],
+  ['corpus-real', 'baseline-thresholds-real.json'],
+];
 /** How far the pooled lag may move later than measured, in ms. */
 export const REGRESSION_LAG_MARGIN_MS = 10;
 /** Jitter may move this far (ratio) either way from the measured value. */
@@ -79,8 +85,16 @@ export function thresholdsFrom(measured: PooledScore): Thresholds {
   };
 }
 
-/** Measures every preset and returns a thresholds file for the committed corpus. */
-export function buildThresholdsFile(items: readonly CorpusItem[], visemes: VisemeTable): ThresholdsFile {
+/**
+ * Measures every preset and returns a thresholds file for a committed corpus.
+ *
+ * @param corpus - Its folder relative to the repository, written into the file (`eval/corpus`, `eval/corpus-real`).
+ */
+export function buildThresholdsFile(
+  items: readonly CorpusItem[],
+  visemes: VisemeTable,
+  corpus = 'eval/corpus',
+): ThresholdsFile {
   const presets: Record<string, Record<string, Thresholds>> = {};
   for (const preset of PRESET_NAMES) {
     const measured = measurePreset(items, visemes, preset);
@@ -88,10 +102,10 @@ export function buildThresholdsFile(items: readonly CorpusItem[], visemes: Visem
   }
   return {
     doc:
-      'Regression floor for test/eval/regression.test.ts: per preset and variant of eval/corpus, the pooled scores ' +
+      `Regression floor for test/eval/regression.test.ts: per preset and variant of ${corpus}, the pooled scores ` +
       `measured minus ${REGRESSION_MARGIN}, the lag plus ${REGRESSION_LAG_MARGIN_MS} ms, jitter ±${REGRESSION_JITTER_MARGIN}. ` +
       'Regenerate with `npm run eval -- --write-thresholds` after an intended change, and say why in the commit.',
-    corpus: 'eval/corpus',
+    corpus,
     presets,
   };
 }

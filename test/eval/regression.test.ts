@@ -3,21 +3,29 @@ import { fileURLToPath } from 'node:url';
 import { describe, expect, it } from 'vitest';
 import { DEFAULT_PRESET, PRESET_NAMES, type PresetName } from '../../src/core/index.js';
 import { loadCorpus, readVisemeTable } from '../../eval/lib/corpus.js';
-import { measurePreset, REGRESSION_VARIANTS, type ThresholdsFile } from '../../eval/lib/regression.js';
+import {
+  COMMITTED_CORPORA,
+  measurePreset,
+  REGRESSION_VARIANTS,
+  type ThresholdsFile,
+} from '../../eval/lib/regression.js';
 
 const evalDir = fileURLToPath(new URL('../../eval/', import.meta.url));
-const visemes = readVisemeTable(`${evalDir}visemes.json`);
-const corpus = loadCorpus(`${evalDir}corpus`, visemes);
-const file = JSON.parse(readFileSync(`${evalDir}baseline-thresholds.json`, 'utf8')) as ThresholdsFile;
+const sharedVisemes = readVisemeTable(`${evalDir}visemes.json`);
 
-describe('accuracy on the committed corpus does not regress', () => {
+// The synthetic committed corpus (eval/corpus) and the committed recorded-speech sample (eval/corpus-real).
+describe.each(COMMITTED_CORPORA)('accuracy on eval/%s does not regress', (folder, thresholdsName) => {
+  const corpus = loadCorpus(`${evalDir}${folder}`, folder === 'corpus' ? sharedVisemes : undefined);
+  const visemes = corpus.visemes;
+  const file = JSON.parse(readFileSync(`${evalDir}${thresholdsName}`, 'utf8')) as ThresholdsFile;
+
   it('has thresholds for the default preset', () => {
     expect(Object.keys(file.presets), 'run `npm run eval -- --write-thresholds`').toContain(DEFAULT_PRESET);
   });
 
   const presets = [...new Set<PresetName>([DEFAULT_PRESET, ...PRESET_NAMES])].filter((name) => file.presets[name]);
   it.each(presets)(
-    'preset %s stays at or above eval/baseline-thresholds.json',
+    `preset %s stays at or above eval/${thresholdsName}`,
     (preset) => {
       const measured = measurePreset(corpus.items, visemes, preset, REGRESSION_VARIANTS);
       for (const variant of REGRESSION_VARIANTS) {
