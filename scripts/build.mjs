@@ -3,6 +3,8 @@
 //   and the core imports that file by a relative path, so every entry loads in a browser without a bundler
 //   (a page with an import map naming only lipsync-live/*) as well as in Node and through bundlers;
 // - bundles the AudioWorklet processor self-contained, because a worklet module is loaded by URL alone.
+// Before that, scripts/tables.mjs derives src/core/tables/*.ts and python/lipsync_live/tables/*.json from the
+// tables' JSON (src/core/tables/*.json), the one place they are written.
 // No source maps are written: they would point to src/, which the package does not ship.
 import { execFileSync } from 'node:child_process';
 import { readFileSync, rmSync, writeFileSync } from 'node:fs';
@@ -13,6 +15,7 @@ import { build } from 'esbuild';
 const root = new URL('../', import.meta.url);
 const path = (relative) => fileURLToPath(new URL(relative, root));
 rmSync(path('dist'), { recursive: true, force: true });
+execFileSync(process.execPath, ['scripts/tables.mjs'], { stdio: 'inherit', cwd: path('.') });
 execFileSync(process.execPath, ['node_modules/typescript/bin/tsc', '-p', 'tsconfig.json'], {
   stdio: 'inherit',
   cwd: path('.'),

@@ -1,9 +1,11 @@
+import { BANDS_TABLE } from './tables/bands.js';
+
 /**
  * Band edges of Llorach et al. (2016), eq. (4), in Hz at vocal-tract factor γ = 1:
  * [0, 500, 700, 3000, 6000]. Four bands: 0–500 (unused by the rules), 500–700,
  * 700–3000 and 3000–6000 Hz.
  */
-export const PAPER_BAND_EDGES_HZ = [0, 500, 700, 3000, 6000] as const;
+export const PAPER_BAND_EDGES_HZ = BANDS_TABLE.paperBandEdgesHz;
 
 /**
  * Converts band edges in Hz to FFT bin indices, the paper's eq. (5) as its authors

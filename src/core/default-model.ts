@@ -3,100 +3,14 @@ import { RealFft } from './fft.js';
 import { clamp01, type LipWeights } from './rules.js';
 import type { ResolvedOptions } from './options.js';
 import { FormantSpacing, VocalTractEstimator } from './vocal-tract.js';
+import { DEFAULT_MODEL_TABLE } from './tables/default-model.js';
 
 /**
  * The constants of the `default` model, in physical units. They were chosen by measurement on the
- * evaluation corpus (see the README's "Accuracy" section) and are kept few and round on purpose.
+ * evaluation corpus (see the README's "Accuracy" section) and are kept few and round on purpose. Data:
+ * `src/core/tables/default-model.json`, which the Python twin reads too; each constant is documented there.
  */
-export const DEFAULT_MODEL_TUNING = {
-  /** Analysis window (Hann) in ms; zero-padded to the next power of two. */
-  windowMs: 16,
-  /** Band for the jaw (first-formant region) in Hz at γ = 1. */
-  openBand: [700, 2500],
-  /** Low band of the rounding balance in Hz at γ = 1. */
-  lowBand: [300, 900],
-  /**
-   * High band of the rounding balance in Hz at γ = 1: F3 (and the F2 of front vowels), which rounding and
-   * r-colouring lower out of it. (With 1.8–3 kHz the /ɝ/ and the fronted /u/ of American English looked unrounded:
-   * their F2 stays in 1.8–2.4 kHz while their F3 leaves 2.4–3 kHz.)
-   */
-  highBand: [2400, 3000],
-  /** Fricative band in Hz at γ = 1 (clamped at Nyquist). */
-  fricativeBand: [3500, 8000],
-  /** Band below the first formant of open vowels, in Hz at γ = 1 (F1 of /i u/, nasal murmur). */
-  f1LowBand: [200, 500],
-  /** Band of the first formant of open vowels, in Hz at γ = 1 (F1 of /a/ ≈ 850 Hz). */
-  f1HighBand: [550, 1100],
-  /** F1 balance (high over low band) where the jaw weight starts rising, in dB. */
-  f1StartDb: -10,
-  /** Span of the F1 balance from jaw weight `f1Floor` to 1, in dB. */
-  f1SpanDb: 25,
-  /** Jaw weight at or below `f1StartDb` (a nasal murmur); a close vowel (about −5 dB) gets 0.36. */
-  f1Floor: 0.2,
-  /** Voicing band used for the speech gate and level, in Hz. */
-  speechBand: [250, 4000],
-  /** How fast the noise floor may rise during speech, in dB/s (it falls at once). */
-  floorRiseDbPerS: 3,
-  /** How fast the running speech peak decays, in dB/s (it rises at once). */
-  peakDecayDbPerS: 4,
-  /** Dynamic range mapped onto mouthOpen below the running peak, in dB. */
-  openRangeDb: 30,
-  /** Speech-band level below which a frame counts as digital silence and leaves the floor alone, in dBFS. */
-  digitalSilenceDb: -110,
-  /** Speech peak assumed before any speech is heard (a quiet talker), in dB of band power re full scale. */
-  initialPeakDb: -30,
-  /** How fast the running speech peak decays while the gate is closed, in dB/s. */
-  silentPeakDecayDbPerS: 1,
-  /** Anything this far below the running speech peak is noise, whatever the floor says, in dB. */
-  maxRangeDb: 50,
-  /** The speech gate starts opening this far below the running speech peak, in dB. */
-  relativeGateDb: 35,
-  /** Span over which the relative gate opens fully, in dB. */
-  relativeGateSpanDb: 10,
-  /** SNR over the noise floor where the speech gate starts opening, in dB. */
-  gateLowDb: 6,
-  /** SNR over the noise floor where the speech gate is fully open, in dB. */
-  gateHighDb: 14,
-  /**
-   * The voice's reference rounding balance before any vowel is heard, in dB (low band over high band; about the
-   * median of the vowel nuclei of the synthetic voices and of a telephone voice).
-   */
-  roundReferenceDb: 20,
-  /**
-   * How fast the reference follows the median of the vowel nuclei's rounding balance, in dB per s of vowel
-   * nuclei (a sign step per frame: up when the frame's balance is above it, down when below). It takes away
-   * the voice's and the microphone's spectral tilt, which shifts the balance of every vowel alike.
-   */
-  roundAdaptDbPerS: 10,
-  /** Rounding balance above the reference where kiss starts, in dB. */
-  roundStartDb: 0,
-  /** Span of the rounding balance from kiss 0 to kiss 1, in dB. */
-  roundSpanDb: 12,
-  /** Fricative balance (fricative band over open band) where lipsClosed starts, in dB. */
-  fricativeStartDb: -10,
-  /** Span of the fricative balance from lipsClosed 0 to 1, in dB. */
-  fricativeSpanDb: 15,
-  /**
-   * Kiss also needs some jaw-band level (a voiced vowel, not a nasal murmur before speech): it is scaled by
-   * the jaw-band level (0–1 over the open range) times this gain, clamped to 1; 0 switches the factor off.
-   */
-  kissLevelGain: 4,
-  /** Attack time constant as a fraction of the release time constant. */
-  attackRatio: 0.5,
-  /** With γ automatic, frames whose speech gate is at least this open feed the estimate (0–1). */
-  vowelGate: 0.99,
-  /** … and whose jaw-band level is at least this high (0–1 over the open range): vowel nuclei. */
-  vowelLevel: 0.5,
-  /**
-   * With γ automatic, every vowel frame is measured until this much vowel audio has given formants, in s;
-   * after that one frame per `gammaSettledIntervalMs` is enough for the running median (and costs a quarter).
-   */
-  gammaSettleSeconds: 1,
-  /** Interval between measured vowel frames once the estimate has settled, in ms of audio. */
-  gammaSettledIntervalMs: 40,
-  /** With γ automatic, the band edges follow the estimate once it has moved this far from them. */
-  gammaStep: 0.01,
-} as const;
+export const DEFAULT_MODEL_TUNING: typeof DEFAULT_MODEL_TABLE = DEFAULT_MODEL_TABLE;
 
 const POWER_EPSILON = 1e-14;
 

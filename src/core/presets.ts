@@ -1,4 +1,4 @@
-import { PAPER_BAND_EDGES_HZ } from './bands.js';
+import { PRESETS_TABLE } from './tables/presets.js';
 
 /** The analysis models the engine can run. */
 export const MODEL_NAMES = ['paper', 'default'] as const;
@@ -30,7 +30,7 @@ export interface PresetParameters {
 }
 
 /**
- * The named presets.
+ * The named presets (data: `src/core/tables/presets.json`, shared with the Python twin).
  *
  * - `default`: the project's model, which needs no tuning: noise-floor tracking, automatic level, a
  *   speech gate, 16 ms windows and attack/release smoothing in audio time, 100 frames/s, γ estimated from
@@ -42,35 +42,7 @@ export interface PresetParameters {
  *   (and so one smoothing step) per animation frame at 60 frames/s.
  * - `paper-male`: the same with γ = 0.8, the factor the paper used for male voices.
  */
-export const PRESETS = {
-  default: {
-    model: 'default',
-    sensitivity: 0.5,
-    smoothing: 0.4,
-    vocalTract: 'auto',
-    fftSize: 1024,
-    frameRate: 100,
-    bandEdges: PAPER_BAND_EDGES_HZ,
-  },
-  paper: {
-    model: 'paper',
-    sensitivity: 0.5,
-    smoothing: 0.6,
-    vocalTract: 1,
-    fftSize: 1024,
-    frameRate: 60,
-    bandEdges: PAPER_BAND_EDGES_HZ,
-  },
-  'paper-male': {
-    model: 'paper',
-    sensitivity: 0.5,
-    smoothing: 0.6,
-    vocalTract: 0.8,
-    fftSize: 1024,
-    frameRate: 60,
-    bandEdges: PAPER_BAND_EDGES_HZ,
-  },
-} as const satisfies Record<string, PresetParameters>;
+export const PRESETS = PRESETS_TABLE satisfies Record<string, PresetParameters>;
 
 /** The name of a preset in {@link PRESETS}. */
 export type PresetName = keyof typeof PRESETS;

@@ -1,12 +1,13 @@
 import { LipSyncError } from './errors.js';
 import { clamp01, type LipWeights } from './rules.js';
+import { RIGS_TABLE } from './tables/rigs.js';
 
 /**
  * How one rig channel (a morph target or expression) follows the engine's three weights:
  * `clamp01(bias + kiss·kiss + lipsClosed·lipsClosed + mouthOpen·mouthOpen)`.
  *
  * A clamped linear combination keeps every table plain data that a person can read, edit and
- * port (the Python twin reads the same numbers). Negative coefficients let one shape suppress
+ * port (the tables live in `src/core/tables/rigs.json`, which the Python twin reads too). Negative coefficients let one shape suppress
  * another, e.g. an open "aa" that fades while the lips round; the clamp to [0, 1] makes such a
  * channel piecewise linear.
  */
@@ -28,14 +29,7 @@ export type RigMapping = Readonly<Record<string, RigChannelMapping>>;
  * The paper's own three blend shapes (Llorach et al. 2016, Fig. 2), one to one. The built-in
  * head carries exactly these targets.
  */
-export const PAPER_RIG = {
-  /** Lips rounded and pushed forward: the /u/ of "food", the /o/ of "go", the /w/ of "we". */
-  kiss: { kiss: 1 },
-  /** Lips pressed together: the /p b m/ of "mum", and the fricatives /s f/ of "fish" that the rule detects. */
-  lipsClosed: { lipsClosed: 1 },
-  /** Jaw and lips opened: every vowel, widest on the /a/ of "father". */
-  mouthOpen: { mouthOpen: 1 },
-} as const satisfies RigMapping;
+export const PAPER_RIG: typeof RIGS_TABLE.paper = RIGS_TABLE.paper satisfies RigMapping;
 /** The type of {@link PAPER_RIG}. */
 export type PAPER_RIG = typeof PAPER_RIG;
 
@@ -46,36 +40,7 @@ export type PAPER_RIG = typeof PAPER_RIG;
  * the application. Coefficients stay below 1 where a full ARKit shape is far larger than speech
  * needs (a fully open `jawOpen` is a yawn).
  */
-export const ARKIT_RIG = {
-  /** Jaw drops: the /a/ of "father" (0.7 at full mouthOpen), less for the /e/ of "bed". */
-  jawOpen: { mouthOpen: 0.7 },
-  /** Lips meet while the jaw is slightly open, so a pressed /m/ in "mama" seals despite the open jaw. */
-  mouthClose: { lipsClosed: 0.3 },
-  /** Lips form an open tube: the /o/ of "go", the /ʃ/ of "shoe". */
-  mouthFunnel: { kiss: 0.5, mouthOpen: 0.2 },
-  /** Lips pursed forward and narrow: the /u/ of "food", the /w/ of "we"; an open jaw loosens it. */
-  mouthPucker: { kiss: 0.8, mouthOpen: -0.2 },
-  /** Left half of the lips pressed together: the /p/ of "pop", the /f/ of "fish". */
-  mouthPressLeft: { lipsClosed: 0.6 },
-  /** Right half of the lips pressed together: the /p/ of "pop", the /f/ of "fish". */
-  mouthPressRight: { lipsClosed: 0.6 },
-  /** Lower lip rolls in under the upper teeth: the /f v/ of "five". */
-  mouthRollLower: { lipsClosed: 0.4 },
-  /** Upper lip rolls in: the /m b/ of "bomb", when the lips are pressed hard. */
-  mouthRollUpper: { lipsClosed: 0.25 },
-  /** Lower lip pulled down (left) to show the lower teeth on open vowels: the /a/ of "cat". */
-  mouthLowerDownLeft: { mouthOpen: 0.3, lipsClosed: -0.3 },
-  /** Lower lip pulled down (right) to show the lower teeth on open vowels: the /a/ of "cat". */
-  mouthLowerDownRight: { mouthOpen: 0.3, lipsClosed: -0.3 },
-  /** Upper lip raised (left) on open vowels: the /æ/ of "cat". */
-  mouthUpperUpLeft: { mouthOpen: 0.2, lipsClosed: -0.2 },
-  /** Upper lip raised (right) on open vowels: the /æ/ of "cat". */
-  mouthUpperUpRight: { mouthOpen: 0.2, lipsClosed: -0.2 },
-  /** Mouth corners pulled sideways (left) when the lips spread instead of rounding: the /i/ of "see". */
-  mouthStretchLeft: { mouthOpen: 0.15, kiss: -0.3 },
-  /** Mouth corners pulled sideways (right) when the lips spread instead of rounding: the /i/ of "see". */
-  mouthStretchRight: { mouthOpen: 0.15, kiss: -0.3 },
-} as const satisfies RigMapping;
+export const ARKIT_RIG: typeof RIGS_TABLE.arkit = RIGS_TABLE.arkit satisfies RigMapping;
 /** The type of {@link ARKIT_RIG}. */
 export type ARKIT_RIG = typeof ARKIT_RIG;
 
@@ -84,38 +49,7 @@ export type ARKIT_RIG = typeof ARKIT_RIG;
  * three weights cannot tell /t/ from /k/, so the consonant visemes get small, broad shares and
  * the vowel visemes carry the motion; `viseme_sil` fills in when all three weights rest.
  */
-export const OCULUS_RIG = {
-  /** Silence, the neutral mouth: 1 when all weights are 0, gone once any weight passes 0.5. */
-  viseme_sil: { bias: 1, kiss: -2, lipsClosed: -2, mouthOpen: -2 },
-  /** Lips pressed for /p b m/: the "p" of "pop". */
-  viseme_PP: { lipsClosed: 0.6, mouthOpen: -0.5 },
-  /** Lower lip against the upper teeth for /f v/: the "f" of "fish". */
-  viseme_FF: { lipsClosed: 0.5, kiss: -0.3 },
-  /** Tongue between the teeth for /θ ð/: the "th" of "think", a slightly open fricative. */
-  viseme_TH: { lipsClosed: 0.2, mouthOpen: 0.15 },
-  /** Tongue on the ridge for /t d/: the "d" of "dog", a half-open mouth. */
-  viseme_DD: { mouthOpen: 0.3, kiss: -0.2 },
-  /** Back of the tongue raised for /k g/: the "k" of "cat", a half-open mouth. */
-  viseme_kk: { mouthOpen: 0.25, kiss: -0.2 },
-  /** Rounded fricative /tʃ dʒ ʃ/: the "ch" of "church", lips pressed and pushed forward. */
-  viseme_CH: { lipsClosed: 0.4, kiss: 0.3 },
-  /** Teeth together, lips spread for /s z/: the "s" of "sun". */
-  viseme_SS: { lipsClosed: 0.7, kiss: -0.4, mouthOpen: -0.2 },
-  /** Nasal /n l/: the "n" of "no", mouth barely open. */
-  viseme_nn: { mouthOpen: 0.2, lipsClosed: 0.1 },
-  /** Slightly rounded /r/: the "r" of "red". */
-  viseme_RR: { kiss: 0.35, mouthOpen: 0.1 },
-  /** Open vowel /a/: the "a" of "father"; rounding turns it into "O". */
-  viseme_aa: { mouthOpen: 1, kiss: -0.6 },
-  /** Mid vowel /e/: the "e" of "bed", open with the lips spread. */
-  viseme_E: { mouthOpen: 0.5, lipsClosed: 0.3, kiss: -0.4 },
-  /** Close front vowel /i/: the "ee" of "see", lips spread and nearly closed. */
-  viseme_I: { lipsClosed: 0.5, mouthOpen: 0.2, kiss: -0.5 },
-  /** Rounded open vowel /o/: the "o" of "go". */
-  viseme_O: { kiss: 0.7, mouthOpen: 0.5 },
-  /** Rounded close vowel /u/: the "oo" of "food", the jaw nearly closed. */
-  viseme_U: { kiss: 1, mouthOpen: -0.4 },
-} as const satisfies RigMapping;
+export const OCULUS_RIG: typeof RIGS_TABLE.oculus = RIGS_TABLE.oculus satisfies RigMapping;
 /** The type of {@link OCULUS_RIG}. */
 export type OCULUS_RIG = typeof OCULUS_RIG;
 
@@ -123,18 +57,7 @@ export type OCULUS_RIG = typeof OCULUS_RIG;
  * The five VRM mouth expression presets (`aa ih ou ee oh`, VRM 1.0; VRM 0.x calls them
  * A I U E O and three-vrm maps them to these names).
  */
-export const VRM_RIG = {
-  /** Open /a/: the "a" of "father"; fades as the lips round. */
-  aa: { mouthOpen: 1, kiss: -0.6 },
-  /** Close spread /i/: the "ee" of "see"; the pressed-lips weight of fricatives shows as a narrow spread mouth. */
-  ih: { lipsClosed: 0.5, kiss: -0.5 },
-  /** Rounded close /u/: the "oo" of "food". */
-  ou: { kiss: 0.9, mouthOpen: -0.3 },
-  /** Mid spread /e/: the "e" of "bed". */
-  ee: { mouthOpen: 0.4, lipsClosed: 0.3, kiss: -0.4 },
-  /** Rounded open /o/: the "o" of "go". */
-  oh: { kiss: 0.6, mouthOpen: 0.5 },
-} as const satisfies RigMapping;
+export const VRM_RIG: typeof RIGS_TABLE.vrm = RIGS_TABLE.vrm satisfies RigMapping;
 /** The type of {@link VRM_RIG}. */
 export type VRM_RIG = typeof VRM_RIG;
 

@@ -1,3 +1,5 @@
+import { VOCAL_TRACT_TABLE } from './tables/vocal-tract.js';
+
 /**
  * Automatic vocal-tract factor γ: the formant spacing of the voice, measured on vowel frames and
  * compared with a reference voice.
@@ -7,39 +9,9 @@
  * the first three formants come from a linear-prediction (LPC) envelope of the 0–5 kHz power spectrum,
  * ΔF is their least-squares spacing under Fn = (n − ½)·ΔF, and γ = ΔF / ΔF_ref. One frame's ΔF moves with the
  * vowel (F1 and F2 are articulation); its median over many vowels is the speaker's (F3 carries most weight).
+ * The constants are data: `src/core/tables/vocal-tract.json`, shared with the Python twin.
  */
-export const VOCAL_TRACT_ESTIMATION = {
-  /** Upper edge of the spectrum the formants are read from, in Hz (F1–F3 of any adult or child voice lie below). */
-  analysisBandHz: 5000,
-  /** LPC order: two poles per formant for up to six formants in the analysis band. */
-  lpcOrder: 12,
-  /** First-order pre-emphasis coefficient (a +6 dB/octave tilt that flattens the glottal source). */
-  preEmphasis: 0.97,
-  /** Points at which the LPC envelope is evaluated between 0 Hz and the analysis band's top. */
-  envelopePoints: 128,
-  /** Envelope peaks below this are the voice source, not a formant, in Hz. */
-  minFormantHz: 150,
-  /** Envelope peaks wider than this (−3 dB bandwidth) are not formants, in Hz. */
-  maxBandwidthHz: 500,
-  /** Speed of sound in the warm, moist air of the vocal tract, in cm/s. */
-  speedOfSoundCmPerS: 35000,
-  /**
-   * Length of the reference vocal tract at γ = 1, in cm: a typical adult man's (textbook 17–18 cm; women's are
-   * about 14.5–15 cm). Chosen by measurement among 15–18 cm: the default model's bands work best there (see
-   * eval/README.md), so women's voices come out near γ 1.1 and children's higher.
-   */
-  referenceLengthCm: 17,
-  /** Lowest and highest γ the estimate may reach (symmetric in ln γ, so the prior's median is exactly 1). */
-  gammaRange: [0.625, 1.6],
-  /** Resolution of the running median, in bins over ln γ across `gammaRange`. */
-  histogramBins: 96,
-  /** Memory of the running median, in s of measured vowel audio (older frames fade with this time constant). */
-  memorySeconds: 20,
-  /** Weight of the prior around γ = 1 at the start, in s of measured vowel audio: the voice soon outweighs it. */
-  priorSeconds: 0.2,
-  /** Spread of the prior, as the standard deviation of ln γ (a bell, so the median leaves 1 gradually). */
-  priorSpread: 0.1,
-} as const;
+export const VOCAL_TRACT_ESTIMATION: typeof VOCAL_TRACT_TABLE = VOCAL_TRACT_TABLE;
 
 /** Formant spacing ΔF of the reference vocal tract, in Hz (c / 2L). */
 export const REFERENCE_FORMANT_SPACING_HZ =
