@@ -18,54 +18,17 @@ frame after the estimated gamma moved the band edges.
 from __future__ import annotations
 
 import math
-from types import MappingProxyType
 
 import numpy as np
 
 from .jsmath import js_round
 from .options import ResolvedOptions
+from .tables_data import load_table
 from .vocal_tract import FormantSpacing, VocalTractEstimator
 
-#: The constants of the model, in physical units (the values of ``DEFAULT_MODEL_TUNING`` in TypeScript).
-DEFAULT_MODEL_TUNING = MappingProxyType(
-    {
-        "windowMs": 16,
-        "openBand": (700, 2500),
-        "lowBand": (300, 900),
-        "highBand": (2400, 3000),
-        "fricativeBand": (3500, 8000),
-        "f1LowBand": (200, 500),
-        "f1HighBand": (550, 1100),
-        "f1StartDb": -10,
-        "f1SpanDb": 25,
-        "f1Floor": 0.2,
-        "speechBand": (250, 4000),
-        "floorRiseDbPerS": 3,
-        "peakDecayDbPerS": 4,
-        "openRangeDb": 30,
-        "digitalSilenceDb": -110,
-        "initialPeakDb": -30,
-        "silentPeakDecayDbPerS": 1,
-        "maxRangeDb": 50,
-        "relativeGateDb": 35,
-        "relativeGateSpanDb": 10,
-        "gateLowDb": 6,
-        "gateHighDb": 14,
-        "roundReferenceDb": 20,
-        "roundAdaptDbPerS": 10,
-        "roundStartDb": 0,
-        "roundSpanDb": 12,
-        "fricativeStartDb": -10,
-        "fricativeSpanDb": 15,
-        "kissLevelGain": 4,
-        "attackRatio": 0.5,
-        "vowelGate": 0.99,
-        "vowelLevel": 0.5,
-        "gammaSettleSeconds": 1,
-        "gammaSettledIntervalMs": 40,
-        "gammaStep": 0.01,
-    }
-)
+#: The constants of the model, in physical units, each documented in ``src/core/tables/default-model.json``
+#: (the file ``DEFAULT_MODEL_TUNING`` in TypeScript is read from; the package carries a copy).
+DEFAULT_MODEL_TUNING = load_table("default-model")
 
 POWER_EPSILON = 1e-14
 #: Frames whose band powers are computed at once (again from the next frame when gamma moves the bands).

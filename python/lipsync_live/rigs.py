@@ -1,8 +1,9 @@
 """Rig mapping tables, mirroring ``src/core/rigs.ts``: how each channel follows the three weights.
 
 A channel is ``clamp01(bias + kiss*kiss + lipsClosed*lipsClosed + mouthOpen*mouthOpen)``; a missing
-coefficient is 0. The tables are data, in the TypeScript order; ``tests/test_rigs.py`` compares them
-with the built TypeScript package when it is present.
+coefficient is 0. The tables are data, read from ``tables/rigs.json`` (a copy of ``src/core/tables/rigs.json``,
+which the TypeScript package reads too, with a comment on every channel); ``tests/test_rigs.py`` still compares
+them with the built TypeScript package when it is present.
 """
 
 from __future__ import annotations
@@ -14,63 +15,22 @@ import numpy as np
 
 from .errors import LipSyncError
 from .rules import clamp01
+from .tables_data import load_table
 
 #: Keys a channel mapping may hold.
 MAPPING_KEYS = ("kiss", "lipsClosed", "mouthOpen", "bias")
 
 
-def _rig(**channels) -> Mapping[str, Mapping[str, float]]:
-    return MappingProxyType({name: MappingProxyType(mapping) for name, mapping in channels.items()})
-
+_TABLE = load_table("rigs")
 
 #: The paper's three blend shapes, one to one.
-PAPER_RIG = _rig(kiss={"kiss": 1}, lipsClosed={"lipsClosed": 1}, mouthOpen={"mouthOpen": 1})
-
+PAPER_RIG = _TABLE["paper"]
 #: Apple ARKit mouth and jaw blend shapes that speech moves.
-ARKIT_RIG = _rig(
-    jawOpen={"mouthOpen": 0.7},
-    mouthClose={"lipsClosed": 0.3},
-    mouthFunnel={"kiss": 0.5, "mouthOpen": 0.2},
-    mouthPucker={"kiss": 0.8, "mouthOpen": -0.2},
-    mouthPressLeft={"lipsClosed": 0.6},
-    mouthPressRight={"lipsClosed": 0.6},
-    mouthRollLower={"lipsClosed": 0.4},
-    mouthRollUpper={"lipsClosed": 0.25},
-    mouthLowerDownLeft={"mouthOpen": 0.3, "lipsClosed": -0.3},
-    mouthLowerDownRight={"mouthOpen": 0.3, "lipsClosed": -0.3},
-    mouthUpperUpLeft={"mouthOpen": 0.2, "lipsClosed": -0.2},
-    mouthUpperUpRight={"mouthOpen": 0.2, "lipsClosed": -0.2},
-    mouthStretchLeft={"mouthOpen": 0.15, "kiss": -0.3},
-    mouthStretchRight={"mouthOpen": 0.15, "kiss": -0.3},
-)
-
+ARKIT_RIG = _TABLE["arkit"]
 #: The 15 Oculus (Meta) OVR LipSync visemes.
-OCULUS_RIG = _rig(
-    viseme_sil={"bias": 1, "kiss": -2, "lipsClosed": -2, "mouthOpen": -2},
-    viseme_PP={"lipsClosed": 0.6, "mouthOpen": -0.5},
-    viseme_FF={"lipsClosed": 0.5, "kiss": -0.3},
-    viseme_TH={"lipsClosed": 0.2, "mouthOpen": 0.15},
-    viseme_DD={"mouthOpen": 0.3, "kiss": -0.2},
-    viseme_kk={"mouthOpen": 0.25, "kiss": -0.2},
-    viseme_CH={"lipsClosed": 0.4, "kiss": 0.3},
-    viseme_SS={"lipsClosed": 0.7, "kiss": -0.4, "mouthOpen": -0.2},
-    viseme_nn={"mouthOpen": 0.2, "lipsClosed": 0.1},
-    viseme_RR={"kiss": 0.35, "mouthOpen": 0.1},
-    viseme_aa={"mouthOpen": 1, "kiss": -0.6},
-    viseme_E={"mouthOpen": 0.5, "lipsClosed": 0.3, "kiss": -0.4},
-    viseme_I={"lipsClosed": 0.5, "mouthOpen": 0.2, "kiss": -0.5},
-    viseme_O={"kiss": 0.7, "mouthOpen": 0.5},
-    viseme_U={"kiss": 1, "mouthOpen": -0.4},
-)
-
+OCULUS_RIG = _TABLE["oculus"]
 #: The five VRM 1.0 mouth expressions (VRM 0.x calls them A I U E O).
-VRM_RIG = _rig(
-    aa={"mouthOpen": 1, "kiss": -0.6},
-    ih={"lipsClosed": 0.5, "kiss": -0.5},
-    ou={"kiss": 0.9, "mouthOpen": -0.3},
-    ee={"mouthOpen": 0.4, "lipsClosed": 0.3, "kiss": -0.4},
-    oh={"kiss": 0.6, "mouthOpen": 0.5},
-)
+VRM_RIG = _TABLE["vrm"]
 
 #: Every built-in rig by name, in documentation order.
 RIGS = MappingProxyType({"paper": PAPER_RIG, "arkit": ARKIT_RIG, "oculus": OCULUS_RIG, "vrm": VRM_RIG})

@@ -14,11 +14,13 @@ the same formants and bins.
 from __future__ import annotations
 
 import math
-from types import MappingProxyType
 
 import numpy as np
 
-#: The constants of the estimator (the values of ``VOCAL_TRACT_ESTIMATION`` in TypeScript):
+from .tables_data import load_table
+
+#: The constants of the estimator, read from ``tables/vocal-tract.json`` (the same file as ``VOCAL_TRACT_ESTIMATION``
+#: in TypeScript, ``src/core/tables/vocal-tract.json``):
 #: ``analysisBandHz`` (Hz, top of the spectrum the formants are read from), ``lpcOrder``, ``preEmphasis``
 #: (first-order coefficient), ``envelopePoints`` (the envelope is evaluated at this many + 1 points from 0 Hz
 #: to the band's top), ``minFormantHz`` (Hz, lower peaks are the voice source), ``maxBandwidthHz`` (Hz, wider
@@ -27,23 +29,7 @@ import numpy as np
 #: ``histogramBins`` (bins over ln gamma), ``memorySeconds`` (s of accepted vowel frames), ``priorSeconds``
 #: (s of accepted vowel frames the prior at gamma = 1 weighs at the start), ``priorSpread`` (its standard
 #: deviation in ln gamma).
-VOCAL_TRACT_ESTIMATION = MappingProxyType(
-    {
-        "analysisBandHz": 5000,
-        "lpcOrder": 12,
-        "preEmphasis": 0.97,
-        "envelopePoints": 128,
-        "minFormantHz": 150,
-        "maxBandwidthHz": 500,
-        "speedOfSoundCmPerS": 35000,
-        "referenceLengthCm": 17,
-        "gammaRange": (0.625, 1.6),
-        "histogramBins": 96,
-        "memorySeconds": 20,
-        "priorSeconds": 0.2,
-        "priorSpread": 0.1,
-    }
-)
+VOCAL_TRACT_ESTIMATION = load_table("vocal-tract")
 
 #: Formant spacing of the reference vocal tract, in Hz (c / 2L).
 REFERENCE_FORMANT_SPACING_HZ = VOCAL_TRACT_ESTIMATION["speedOfSoundCmPerS"] / (
