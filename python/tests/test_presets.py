@@ -41,11 +41,11 @@ def test_preset_tables_match_typescript():
         "process.stdout.write(JSON.stringify({ names: m.PRESET_NAMES, presets: m.PRESETS, fallback: m.DEFAULT_PRESET }));"
     )
     typescript = json.loads(output)
-    assert list(PRESET_NAMES) == typescript["names"], "the preset lists differ: mirror src/core/presets.ts in presets.py"
+    assert list(PRESET_NAMES) == typescript["names"], "the preset lists differ: run node scripts/tables.mjs"
     assert DEFAULT_PRESET == typescript["fallback"]
     for name in PRESET_NAMES:
         python_values = {key: list(value) if isinstance(value, tuple) else value for key, value in PRESETS[name].items()}
-        assert python_values == typescript["presets"][name], f"preset {name} differs from src/core/presets.ts"
+        assert python_values == typescript["presets"][name], f"preset {name} differs from src/core/tables/presets.json"
 
 
 def test_every_typescript_preset_gives_the_same_weights():
@@ -85,7 +85,7 @@ def test_default_model_tuning_matches_typescript():
     )
     typescript = json.loads(output)
     python_values = {key: list(value) if isinstance(value, tuple) else value for key, value in DEFAULT_MODEL_TUNING.items()}
-    assert python_values == typescript, "DEFAULT_MODEL_TUNING differs: mirror src/core/default-model.ts in default_model.py"
+    assert python_values == typescript, "DEFAULT_MODEL_TUNING differs: run node scripts/tables.mjs (or npm run build)"
 
 
 def test_vocal_tract_estimation_matches_typescript():
@@ -97,5 +97,5 @@ def test_vocal_tract_estimation_matches_typescript():
     )
     constants, reference = json.loads(output)
     python_values = {key: list(value) if isinstance(value, tuple) else value for key, value in VOCAL_TRACT_ESTIMATION.items()}
-    assert python_values == constants, "VOCAL_TRACT_ESTIMATION differs: mirror src/core/vocal-tract.ts in vocal_tract.py"
+    assert python_values == constants, "VOCAL_TRACT_ESTIMATION differs: run node scripts/tables.mjs (or npm run build)"
     assert REFERENCE_FORMANT_SPACING_HZ == reference

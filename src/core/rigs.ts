@@ -7,9 +7,9 @@ import { RIGS_TABLE } from './tables/rigs.js';
  * `clamp01(bias + kiss·kiss + lipsClosed·lipsClosed + mouthOpen·mouthOpen)`.
  *
  * A clamped linear combination keeps every table plain data that a person can read, edit and
- * port (the tables live in `src/core/tables/rigs.json`, which the Python twin reads too). Negative coefficients let one shape suppress
- * another, e.g. an open "aa" that fades while the lips round; the clamp to [0, 1] makes such a
- * channel piecewise linear.
+ * port: the tables live in `src/core/tables/rigs.json`, which the Python twin reads too. Negative
+ * coefficients let one shape suppress another, e.g. an open "aa" that fades while the lips round;
+ * the clamp to [0, 1] makes such a channel piecewise linear.
  */
 export interface RigChannelMapping {
   /** Coefficient of the kiss weight (lip rounding), dimensionless; default 0. */

@@ -2,7 +2,7 @@
 // modules next to them and the Python package's copy. This fails while either is stale (run `npm run build`).
 import { readFileSync, readdirSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import { describe, expect, it } from 'vitest';
+import { describe, expect, expectTypeOf, it } from 'vitest';
 import { derived } from '../../scripts/tables.mjs';
 import {
   PRESETS,
@@ -11,6 +11,7 @@ import {
   VOCAL_TRACT_ESTIMATION,
   PAPER_BAND_EDGES_HZ,
 } from '../../src/core/index.js';
+import type { ChannelOf, PresetName, RigName } from '../../src/core/index.js';
 
 const tablesDir = fileURLToPath(new URL('../../src/core/tables/', import.meta.url));
 
@@ -43,5 +44,14 @@ describe('shared tables', () => {
     expect(JSON.stringify(DEFAULT_MODEL_TUNING)).toBe(JSON.stringify(data('default-model')));
     expect(JSON.stringify(VOCAL_TRACT_ESTIMATION)).toBe(JSON.stringify(data('vocal-tract')));
     expect(PAPER_BAND_EDGES_HZ).toEqual((data('bands') as { paperBandEdgesHz: number[] }).paperBandEdgesHz);
+  });
+
+  it('keeps the literal types the public types are built from', () => {
+    expectTypeOf<PresetName>().toEqualTypeOf<'default' | 'paper' | 'paper-male'>();
+    expectTypeOf<RigName>().toEqualTypeOf<'paper' | 'arkit' | 'oculus' | 'vrm'>();
+    expectTypeOf<ChannelOf<'vrm'>>().toEqualTypeOf<'aa' | 'ih' | 'ou' | 'ee' | 'oh'>();
+    expectTypeOf(PRESETS.paper.vocalTract).toEqualTypeOf<1>();
+    expectTypeOf(DEFAULT_MODEL_TUNING.openBand).toEqualTypeOf<readonly [700, 2500]>();
+    expectTypeOf(PAPER_BAND_EDGES_HZ).toEqualTypeOf<readonly [0, 500, 700, 3000, 6000]>();
   });
 });
