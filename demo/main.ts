@@ -250,6 +250,7 @@ const ERROR_ADVICE: Record<WebErrorCode, string> = {
   'silent-input': 'The input is digital silence.',
   'not-supported': 'This browser cannot do that.',
   'load-failed': 'The audio could not be loaded.',
+  disposed: 'The lip-sync node was disposed: start again.',
 };
 
 const status = element<HTMLParagraphElement>('status');

@@ -1,7 +1,8 @@
 // Draws docs/fig1-bands.svg: the processed spectrum Ŷ[k] (eq. 3) of a formant-like /a/ with the paper's
 // band edges and the band energies E[m] (eq. 6), like Fig. 1 of Llorach et al. (2016). Run after `npm run build`.
 import { writeFileSync } from 'node:fs';
-import { analyzeBuffer, bandBins, PRESETS } from '../dist/core/index.js';
+import { analyzeBuffer, PRESETS } from '../dist/core/index.js';
+import { bandBins } from '../dist/core/dsp.js';
 
 const sampleRate = 44100;
 const f0 = 180;

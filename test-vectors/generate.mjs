@@ -1,6 +1,7 @@
 // Regenerates the language-neutral test vectors in test-vectors/ from the built engine (npm run vectors).
 // Inputs are deterministic; every number is written as a JSON number, and −∞ dB as null.
 import { mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { analyzeBuffer, resolveOptions, PRESETS } from '../dist/core/index.js';
 import {
   blackmanWindow,
   SpectrumAnalyser,
@@ -9,14 +10,12 @@ import {
   bandEnergies,
   paperRules,
   clamp01,
-  analyzeBuffer,
-  resolveOptions,
-  PRESETS,
   RealFft,
   FormantSpacing,
   VocalTractEstimator,
-} from '../dist/core/index.js';
-import { DefaultModel, DEFAULT_MODEL_TUNING } from '../dist/core/default-model.js';
+  DefaultModel,
+  DEFAULT_MODEL_TUNING,
+} from '../dist/core/dsp.js';
 
 const here = new URL('./', import.meta.url);
 for (const dir of ['inputs', 'expected']) rmSync(new URL(dir, here), { recursive: true, force: true });

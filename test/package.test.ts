@@ -22,7 +22,7 @@ const npm = (args: string[], cwd: string) =>
 afterAll(() => rmSync(scratch, { recursive: true, force: true }));
 
 describe('the packed tarball', () => {
-  it('installs into a scratch project and every entry point imports', () => {
+  it('installs into a scratch project and every entry point imports (., dsp, web, three, cli, formats)', () => {
     const packed = JSON.parse(npm(['pack', '--json', '--pack-destination', scratch], root)) as {
       filename: string;
       files: { path: string }[];
@@ -66,9 +66,41 @@ describe('the packed tarball', () => {
       expect(Number(out.trim()), specifier).toBeGreaterThan(0);
     }
 
+    expect(entries.map(([key]) => key)).toEqual(expect.arrayContaining(['.', './dsp', './web', './three', './cli']));
+
+    // The public surface: the building blocks are in lipsync-live/dsp and not in the main entry; internals are
+    // nowhere (neither exported nor in the declarations, which stripInternal leaves out).
+    const surface = `const core = await import('${pkg.name}'); const dsp = await import('${pkg.name}/dsp'); const web = await import('${pkg.name}/web'); console.log(JSON.stringify({ core: Object.keys(core), dsp: Object.keys(dsp), web: Object.keys(web) }));`;
+    const names = JSON.parse(
+      execFileSync(process.execPath, ['--input-type=module', '-e', surface], { cwd: scratch, encoding: 'utf8' }),
+    ) as { core: string[]; dsp: string[]; web: string[] };
+    const building = ['RealFft', 'blackmanWindow', 'SpectrumAnalyser', 'bandEnergies', 'PaperModel', 'DefaultModel'];
+    expect(names.dsp).toEqual(expect.arrayContaining([...building, 'VocalTractEstimator', 'paperRules']));
+    expect(names.core.filter((name) => building.includes(name))).toEqual([]);
+    for (const internal of ['windowRing', 'assertFftSize', 'TypedEmitter', 'PROCESSOR_NAME']) {
+      expect([...names.core, ...names.dsp, ...names.web]).not.toContain(internal);
+    }
+    const declarations = files.filter((f) => f.endsWith('.d.ts'));
+    expect(declarations).toContain('dist/core/dsp.d.ts');
+    for (const file of declarations) {
+      expect(readFileSync(join(root, file), 'utf8'), file).not.toContain('@internal');
+    }
+
     writeFileSync(
       join(scratch, 'consumer.ts'),
-      `import { analyzeBuffer, type LipSyncFrame } from '${pkg.name}';\nconst frames: LipSyncFrame[] = analyzeBuffer(new Float32Array(4800), 48000);\nexport const open: number = frames[0]?.mouthOpen ?? 0;\n`,
+      [
+        `import { analyzeBuffer, type LipSyncFrame } from '${pkg.name}';`,
+        `import { RealFft, blackmanWindow } from '${pkg.name}/dsp';`,
+        `import { createLipSync } from '${pkg.name}/web';`,
+        `import { decodeWavBuffer } from '${pkg.name}/cli';`,
+        `import * as formats from '${pkg.name}/formats';`,
+        `import { createHead } from '${pkg.name}/three';`,
+        `const frames: LipSyncFrame[] = analyzeBuffer(new Float32Array(4800), 48000);`,
+        `export const open: number = frames[0]?.mouthOpen ?? 0;`,
+        `export const size: number = new RealFft(1024).size + blackmanWindow(16).length;`,
+        `export const used = [createLipSync, decodeWavBuffer, formats, createHead];`,
+        '',
+      ].join('\n'),
     );
     execFileSync(
       process.execPath,

@@ -1,5 +1,4 @@
 import {
-  DEFAULT_MODEL_TUNING,
   DEFAULT_PRESET,
   LipSyncEngine,
   PRESETS,
@@ -7,6 +6,7 @@ import {
   type LipSyncOptions,
   type PresetName,
 } from '../../src/core/index.js';
+import { DEFAULT_MODEL_TUNING } from '../../src/core/dsp.js';
 import type { CorpusItem } from './corpus.js';
 import { engineRun, engineTrack, volumeBaselineTrack } from './systems.js';
 import {

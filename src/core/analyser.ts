@@ -8,7 +8,7 @@ export const MIN_FFT_SIZE = 32;
 export const MAX_FFT_SIZE = 32768;
 
 /**
- * Throws a {@link LipSyncError} unless `fftSize` is a power of two in
+ * @internal Throws a {@link LipSyncError} unless `fftSize` is a power of two in
  * [{@link MIN_FFT_SIZE}, {@link MAX_FFT_SIZE}].
  *
  * @param fftSize - The candidate size in samples.

@@ -1,14 +1,13 @@
 /**
- * lipsync-live core: pure DSP with no DOM, no Node built-ins and no three.js.
+ * lipsync-live core: pure DSP with no DOM, no Node built-ins and no three.js. This entry is the engine, the
+ * offline analysis, the options and presets, and the rig mappings; the building blocks (FFT, window, analyser, band
+ * functions, model classes, vocal-tract estimator) are in `lipsync-live/dsp`.
  *
  * @packageDocumentation
  */
-export { ERROR_PREFIX, LipSyncError } from './errors.js';
-export { blackmanWindow, windowRing } from './window.js';
-export { RealFft } from './fft.js';
-export { SpectrumAnalyser, assertFftSize, MIN_FFT_SIZE, MAX_FFT_SIZE } from './analyser.js';
-export { PAPER_BAND_EDGES_HZ, bandBins, applySensitivity, bandEnergies } from './bands.js';
-export { paperRules, clamp01, type LipWeights } from './rules.js';
+export { ERROR_PREFIX, LipSyncError, CORE_ERROR_CODES, type CoreErrorCode } from './errors.js';
+export { MIN_FFT_SIZE, MAX_FFT_SIZE } from './analyser.js';
+export { type LipWeights } from './rules.js';
 export {
   PRESETS,
   PRESET_NAMES,
@@ -26,20 +25,7 @@ export {
   type LipSyncOptions,
   type ResolvedOptions,
 } from './options.js';
-export { PaperModel, paperBandBins } from './paper-model.js';
-export {
-  DefaultModel,
-  DEFAULT_MODEL_TUNING,
-  DEFAULT_FEATURE_NAMES,
-  readDefaultFeatures,
-  type DefaultModelFeatures,
-} from './default-model.js';
-export {
-  FormantSpacing,
-  VocalTractEstimator,
-  VOCAL_TRACT_ESTIMATION,
-  REFERENCE_FORMANT_SPACING_HZ,
-} from './vocal-tract.js';
+export { DEFAULT_FEATURE_NAMES, type DefaultModelFeatures } from './default-model.js';
 export { LipSyncEngine, copyFrame, type LipSyncFrame, type FrameListener } from './engine.js';
 export { OfflineAnalysis, analyzeBuffer, type AnalyzeOptions } from './offline.js';
 export { analysisDelaySeconds } from './delay.js';

@@ -21,7 +21,7 @@ export function blackmanWindow(length: number, alpha = 0.16): Float64Array {
 }
 
 /**
- * Multiplies the most recent samples of a circular buffer by a window, oldest first, and writes the
+ * @internal Multiplies the most recent samples of a circular buffer by a window, oldest first, and writes the
  * product to `out[0 … window.length)`. A non-finite sample (NaN, ±Infinity) is read as silence.
  *
  * @param ring - Circular buffer of exactly `window.length` samples (linear, full scale ±1).

@@ -2,7 +2,6 @@ import type { Object3D } from 'three';
 import {
   LipSyncError,
   RIG_NAMES,
-  clamp01,
   evaluateChannel,
   resolveRig,
   type LipWeights,
@@ -10,6 +9,7 @@ import {
   type RigMapping,
   type RigName,
 } from '../core/index.js';
+import { clamp01 } from '../core/rules.js';
 
 /** Something that puts the engine's three weights onto a character. */
 export interface LipSyncApplier {

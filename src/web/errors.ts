@@ -16,6 +16,11 @@ import { LipSyncError } from '../core/errors.js';
  *   before a source is attached; the `cleared` event says when it no longer holds.
  * - `not-supported`: the browser lacks an API this call needs.
  * - `load-failed`: fetching or decoding audio failed.
+ * - `disposed`: a method was called on a node after `LipSyncNode.dispose()`; thrown (as a `LipSyncError`), never
+ *   emitted as an `error` event.
+ *
+ * The core's codes (`invalid-option`, `invalid-rig`, `no-rig`) are `CORE_ERROR_CODES` of the main entry; the web path
+ * throws `invalid-option` too.
  */
 export const WEB_ERROR_CODES = [
   'insecure-context',
@@ -29,6 +34,7 @@ export const WEB_ERROR_CODES = [
   'silent-input',
   'not-supported',
   'load-failed',
+  'disposed',
 ] as const;
 
 /** One of {@link WEB_ERROR_CODES}. */

@@ -2,7 +2,7 @@
 export type Unsubscribe = () => void;
 
 /**
- * A small typed event emitter: `on()` returns its own unsubscribe function. A listener that
+ * @internal A small typed event emitter (the node's `on`): `on()` returns its own unsubscribe function. A listener that
  * throws does not stop the others; its error is rethrown asynchronously so the console still shows it.
  */
 export class TypedEmitter<Events extends object> {

@@ -16,7 +16,6 @@ export {
   type LipSyncState,
   type LipSyncEvents,
   type WebLipSyncFrame,
-  type AttachedSource,
 } from './lipsync-node.js';
 export {
   connectMicrophone,
@@ -51,5 +50,4 @@ export {
 } from './autoplay.js';
 export { loadLipSyncWorklet, defaultWorkletUrl } from './worklet-loader.js';
 export { LipSyncWebError, WEB_ERROR_CODES, microphoneError, type WebErrorCode } from './errors.js';
-export { TypedEmitter, type Unsubscribe } from './events.js';
-export { PROCESSOR_NAME } from './protocol.js';
+export { type Unsubscribe } from './events.js';

@@ -90,7 +90,7 @@ export interface CreateLipSyncOptions extends LipSyncOptions {
   listeners?: { [K in keyof LipSyncEvents]?: (value: LipSyncEvents[K]) => void };
 }
 
-/** A source connected into a node (see the `connect…` helpers); the node disposes it on dispose. */
+/** @internal A source connected into a node (see the `connect…` helpers); the node disposes it on dispose. */
 export interface AttachedSource {
   /** Human-readable kind, used in messages. */
   readonly kind: string;

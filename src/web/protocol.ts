@@ -1,6 +1,6 @@
 import type { LipSyncOptions } from '../core/options.js';
 
-/** Name under which the processor registers itself in the AudioWorkletGlobalScope. */
+/** @internal Name under which the processor registers itself in the AudioWorkletGlobalScope. */
 export const PROCESSOR_NAME = 'lipsync-live';
 
 /**

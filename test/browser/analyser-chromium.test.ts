@@ -1,6 +1,6 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Browser, Page } from 'playwright-core';
-import { SpectrumAnalyser } from '../../src/core/index.js';
+import { SpectrumAnalyser } from '../../src/core/dsp.js';
 import { launchChromium, startServer, type TestServer } from '../helpers/browser.js';
 import { readWav } from '../helpers/wav.js';
 

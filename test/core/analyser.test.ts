@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { blackmanWindow, RealFft, SpectrumAnalyser, MIN_FFT_SIZE, MAX_FFT_SIZE } from '../../src/core/index.js';
+import { MIN_FFT_SIZE, MAX_FFT_SIZE } from '../../src/core/index.js';
+import { blackmanWindow, RealFft, SpectrumAnalyser } from '../../src/core/dsp.js';
 
 function naiveMagnitudes(input: Float64Array): Float64Array {
   const n = input.length;

@@ -1,13 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import {
-  applySensitivity,
-  bandBins,
-  bandEnergies,
-  paperRules,
-  PAPER_BAND_EDGES_HZ,
-  PRESETS,
-  type LipWeights,
-} from '../../src/core/index.js';
+import { PRESETS, type LipWeights } from '../../src/core/index.js';
+import { applySensitivity, bandBins, bandEnergies, paperRules, PAPER_BAND_EDGES_HZ } from '../../src/core/dsp.js';
 
 describe('bandBins', () => {
   it.each([

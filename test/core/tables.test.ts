@@ -4,13 +4,8 @@ import { readFileSync, readdirSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { describe, expect, expectTypeOf, it } from 'vitest';
 import { derived } from '../../scripts/tables.mjs';
-import {
-  PRESETS,
-  RIGS,
-  DEFAULT_MODEL_TUNING,
-  VOCAL_TRACT_ESTIMATION,
-  PAPER_BAND_EDGES_HZ,
-} from '../../src/core/index.js';
+import { PRESETS, RIGS } from '../../src/core/index.js';
+import { DEFAULT_MODEL_TUNING, VOCAL_TRACT_ESTIMATION, PAPER_BAND_EDGES_HZ } from '../../src/core/dsp.js';
 import type { ChannelOf, PresetName, RigName } from '../../src/core/index.js';
 
 const tablesDir = fileURLToPath(new URL('../../src/core/tables/', import.meta.url));

@@ -1,7 +1,7 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
+import { analyzeBuffer, resolveOptions, type PresetName } from '../../src/core/index.js';
 import {
-  analyzeBuffer,
   applySensitivity,
   paperBandBins,
   bandEnergies,
@@ -10,11 +10,9 @@ import {
   FormantSpacing,
   paperRules,
   RealFft,
-  resolveOptions,
   SpectrumAnalyser,
   VocalTractEstimator,
-  type PresetName,
-} from '../../src/core/index.js';
+} from '../../src/core/dsp.js';
 import { DefaultModel, DEFAULT_MODEL_TUNING } from '../../src/core/default-model.js';
 
 const root = new URL('../../test-vectors/', import.meta.url);

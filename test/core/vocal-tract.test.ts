@@ -1,18 +1,14 @@
 import { describe, expect, it, vi } from 'vitest';
+import { analyzeBuffer, LipSyncEngine, type LipSyncFrame, LipSyncError, resolveOptions } from '../../src/core/index.js';
 import {
-  analyzeBuffer,
   paperBandBins,
   DEFAULT_MODEL_TUNING,
   FormantSpacing,
-  LipSyncEngine,
-  type LipSyncFrame,
-  LipSyncError,
   RealFft,
   REFERENCE_FORMANT_SPACING_HZ,
-  resolveOptions,
   VOCAL_TRACT_ESTIMATION,
   VocalTractEstimator,
-} from '../../src/core/index.js';
+} from '../../src/core/dsp.js';
 import { readWav } from '../helpers/wav.js';
 
 const SPEED_OF_SOUND = VOCAL_TRACT_ESTIMATION.speedOfSoundCmPerS;

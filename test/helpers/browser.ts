@@ -110,6 +110,7 @@ export async function startServer(headers: Record<string, string> = {}): Promise
 /** The package's entries by the source file each is built from. */
 const ENTRY_OF_SOURCE: Record<string, string> = {
   'src/core/index': 'lipsync-live',
+  'src/core/dsp': 'lipsync-live/dsp',
   'src/web/index': 'lipsync-live/web',
   'src/core/formats/index': 'lipsync-live/formats',
   'src/three/index': 'lipsync-live/three',
@@ -174,6 +175,7 @@ export function requireDist(extra: string[] = []): void {
 export const IMPORT_MAP = {
   imports: {
     'lipsync-live': '/dist/core/index.js',
+    'lipsync-live/dsp': '/dist/core/dsp.js',
     'lipsync-live/web': '/dist/web/index.js',
     'lipsync-live/formats': '/dist/core/formats/index.js',
     'lipsync-live/three': '/dist/three/index.js',
