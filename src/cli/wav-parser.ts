@@ -3,6 +3,8 @@
  * through {@link WavParser.push} in blocks of any size, mono samples come out per block.
  * It keeps no more than one partial sample frame and the (small) `fmt ` chunk, so memory
  * does not grow with the file. No Node built-ins: it is unit-tested and fuzzed directly.
+ * Over 400 lines because every sample layout (8/16/24/32-bit PCM, 32/64-bit float, WAVE_FORMAT_EXTENSIBLE, any
+ * channel count) has its own decode loop, kept separate for speed (the CLI's throughput goal).
  */
 
 /** A WAV that cannot be decoded. The message says what is wrong, without a prefix or a path. */

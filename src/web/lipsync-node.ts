@@ -1,3 +1,5 @@
+// The live node: options, state, sources, errors and events around a FrameBackend (backends/). Over 400 lines
+// because about half of it is the documented public API and the option types; the analysis itself is in the backends.
 import {
   mergeOptions,
   resolveOptions,

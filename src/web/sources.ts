@@ -1,3 +1,7 @@
+// The source helpers (microphone, media element, MediaStream, AudioBuffer, URL, any node, an application's
+// AnalyserNode), one after the other. Over 400 lines because each carries its own browser behaviour (capture vs
+// element taps, CORS, track endings, device errors) beside its wiring; they share only the playback helpers at the top,
+// and splitting them into seven files would scatter that shared part.
 import { LipSyncError } from '../core/errors.js';
 import { LipSyncWebError, microphoneError } from './errors.js';
 import type { AttachedSource, LipSyncNode } from './lipsync-node.js';
