@@ -153,7 +153,11 @@ function demoScenario(title: string, serve: () => Promise<ServedDemo>): void {
     let served: ServedDemo;
     let page: Page;
     const errors: string[] = [];
-    /** Console warnings, but for Chromium's own notes on the software GL driver ("GPU stall due to ReadPixels"). */
+    /**
+     * Console warnings, but for Chromium's own notes on the software GL driver ("GPU stall due to ReadPixels") and its
+     * "Canvas2D: Multiple readback operations" hint, which this test's own getImageData polls of the demo's plots
+     * provoke (the page itself never reads a canvas back).
+     */
     const warnings: string[] = [];
     const foreignRequests: string[] = [];
     /** Main-frame navigations: one, the first load; a second would be a reload that lost the page's state. */
@@ -170,8 +174,10 @@ function demoScenario(title: string, serve: () => Promise<ServedDemo>): void {
       page.on('pageerror', (error) => errors.push(error.message));
       page.on('console', (message) => {
         if (message.type() === 'error') errors.push(message.text());
-        if (message.type() === 'warning' && !message.text().includes('GL Driver Message'))
-          warnings.push(message.text());
+        const text = message.text();
+        if (message.type() !== 'warning') return;
+        if (!text.includes('GL Driver Message') && !text.startsWith('Canvas2D: Multiple readback operations'))
+          warnings.push(text);
       });
       page.on('request', (request) => {
         const url = request.url();
