@@ -136,12 +136,17 @@ process.stdout.on('error', (error: NodeJS.ErrnoException) => {
   process.exit(EXIT_SOME_FAILED);
 });
 
-main(process.argv.slice(2)).then(
-  (code) => {
-    process.exitCode = code;
-  },
-  (error: unknown) => {
-    writeErr(`lipsync-live: internal error: ${(error as Error)?.message ?? String(error)}\n`);
-    process.exitCode = EXIT_SOME_FAILED;
-  },
-);
+/**
+ * Exits as soon as standard output has taken the last bytes, rather than letting the event loop run dry: Node 20's
+ * shutdown can deadlock in NodePlatform::DrainTasks after WebAssembly work (the MP3/Ogg/Opus/FLAC decoders) —
+ * nodejs/node#54918 — and then hangs with SIGTERM unanswered (seen once in a fresh-clone test run on an MP3).
+ */
+function exitWhenFlushed(code: number): void {
+  process.exitCode = code;
+  process.stdout.write('', () => process.exit(code));
+}
+
+main(process.argv.slice(2)).then(exitWhenFlushed, (error: unknown) => {
+  writeErr(`lipsync-live: internal error: ${(error as Error)?.message ?? String(error)}\n`);
+  exitWhenFlushed(EXIT_SOME_FAILED);
+});
