@@ -29,6 +29,8 @@ export function runCli(args: string[], options: { cwd?: string; input?: string }
     input: options.input,
     encoding: 'utf8',
     timeout: HANG_TIMEOUT_MS,
+    // A process hung in native code does not answer SIGTERM; the test must fail, not hang the suite.
+    killSignal: 'SIGKILL',
     maxBuffer: 256 * 1024 * 1024,
   });
   if (result.error) throw result.error;
