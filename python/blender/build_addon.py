@@ -23,7 +23,8 @@ def build(out_dir: Path) -> Path:
     with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as archive:
         for path in sorted(ADDON.rglob("*.py")):
             archive.write(path, f"lipsync_live_blender/{path.relative_to(ADDON).as_posix()}")
-        for path in sorted(PACKAGE.rglob("*.py")):
+        # The engine's modules and the shared tables they read (presets, rigs, tuning: lipsync_live/tables/*.json).
+        for path in sorted([*PACKAGE.rglob("*.py"), *PACKAGE.rglob("tables/*.json")]):
             archive.write(path, f"lipsync_live_blender/lipsync_live/{path.relative_to(PACKAGE).as_posix()}")
     return target
 

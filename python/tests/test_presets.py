@@ -92,7 +92,7 @@ def test_vocal_tract_estimation_matches_typescript():
     from lipsync_live.vocal_tract import REFERENCE_FORMANT_SPACING_HZ, VOCAL_TRACT_ESTIMATION
 
     output = run_node(
-        "const m = await import('./dist/core/index.js');"
+        "const m = await import('./dist/core/dsp.js');"
         "process.stdout.write(JSON.stringify([m.VOCAL_TRACT_ESTIMATION, m.REFERENCE_FORMANT_SPACING_HZ]));"
     )
     constants, reference = json.loads(output)
