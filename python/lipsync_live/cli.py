@@ -28,7 +28,7 @@ from .options import MAX_SAMPLE_RATE, MIN_SAMPLE_RATE, resolve_options
 from .presets import DEFAULT_PRESET, PRESET_NAMES, PRESETS
 from .rigs import RIG_NAMES, RIGS
 from .track import LipTrack, TrackBuilder, TrackMetadata
-from .wav import READ_BLOCK_BYTES, WavFormatError, WavReader
+from .wav import READ_BLOCK_BYTES, WavFormatError, WavReader, raw_reader
 
 EXIT_OK = 0
 EXIT_SOME_FAILED = 1
@@ -42,6 +42,16 @@ AUDIO_EXTENSIONS = (".wav", ".wave", ".mp3", ".ogg", ".oga", ".opus", ".flac")
 #: The ``generator`` written into outputs: the same as the Node CLI's, so the bytes match.
 GENERATOR = f"lipsync-live {__version__}"
 PROGRAM = "python -m lipsync_live"
+#: The input name that means standard input.
+STDIN_INPUT = "-"
+#: How standard input is named in messages (as the Node CLI names it).
+STDIN_NAME = "standard input"
+#: The ``source`` written into the metadata of a track read from standard input.
+STDIN_SOURCE = "stdin"
+#: The ``--raw`` sample encodings.
+RAW_ENCODINGS = ("s16le", "f32le")
+#: Most ``--channels`` accepted (a WAV's 16-bit channel count).
+MAX_CHANNELS = 65535
 
 _JS_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|0[xX][0-9a-fA-F]+|0[oO][0-7]+|0[bB][01]+")
 
@@ -86,6 +96,9 @@ def _parser() -> argparse.ArgumentParser:
     analyze.add_argument("--frame-rate")
     analyze.add_argument("--extended-shapes")
     analyze.add_argument("--causal", action="store_true")
+    analyze.add_argument("--raw")
+    analyze.add_argument("--sample-rate")
+    analyze.add_argument("--channels")
     analyze.add_argument("-q", "--quiet", action="store_true")
     analyze.add_argument("-h", "--help", action="store_true")
     live = commands.add_parser("live", add_help=False)
@@ -113,6 +126,8 @@ HELP = f"""Usage: {PROGRAM} analyze INPUT... [options]
 analyze: bakes lip-sync tracks from WAV files (PCM 8/16/24/32-bit, float 32/64-bit, any channel
 count). INPUT is a file or a folder (searched recursively). With one file and no -o/--out-dir the
 result goes to standard output; otherwise each input gets a file (beside it, or under --out-dir).
+INPUT - reads a WAV stream, or raw PCM with --raw, from standard input, analysed as it arrives:
+-f jsonl writes each frame's line as soon as it is known, other formats at the end of the stream.
   -o, --output FILE       write the result of the single input to FILE
   -d, --out-dir DIR       write every result under DIR (folder structure of folder inputs kept)
   -f, --format NAME       {' | '.join(FORMAT_NAMES)} (default json)
@@ -122,6 +137,9 @@ result goes to standard output; otherwise each input gets a file (beside it, or 
       --causal            the live engine's frames, as the browser node shows them (late by the
                           analysis window and smoothing); default: aligned with the audio
   -q, --quiet             only error lines on stderr
+      --raw ENCODING      INPUT - is headerless PCM: {' | '.join(RAW_ENCODINGS)} (little-endian); default: a WAV stream
+      --sample-rate HZ    sample rate of --raw input, {MIN_SAMPLE_RATE} ... {MAX_SAMPLE_RATE} (required with --raw)
+      --channels N        interleaved channels of --raw input, averaged to mono (default 1)
 
 live: sends the weights every analysis frame as OSC over UDP.
       --osc HOST:PORT     the receiver (required)
@@ -235,38 +253,55 @@ def analyze_file(path: str, options: dict, frame_rate: float, causal: bool = Fal
             )
         try:
             reader = WavReader(handle, READ_BLOCK_BYTES)
-            sample_rate = reader.format.sample_rate
-            # Half a sample: an analysis frame that ends within rounding of t_k counts for frame k.
-            builder = TrackBuilder(frame_rate, 0.5 / sample_rate)
-            if not MIN_SAMPLE_RATE <= sample_rate <= MAX_SAMPLE_RATE:
-                raise InputError(f"sample rate {sample_rate} Hz is outside {MIN_SAMPLE_RATE}…{MAX_SAMPLE_RATE} Hz")
-            analysis = OfflineAnalysis(sample_rate, causal=causal, **options)
-            seen = 0
-            for block in reader.blocks():
-                bad = np.flatnonzero(~np.isfinite(block))
-                if bad.size:
-                    index = seen + int(bad[0])
-                    value = float(block[bad[0]])
-                    shown = "NaN" if math.isnan(value) else ("Infinity" if value > 0 else "-Infinity")
-                    at = index / sample_rate
-                    from .jsformat import to_fixed
-
-                    raise InputError(f"sample {index} (at {to_fixed(at, 3)} s) is {shown}; audio samples must be finite")
-                seen += block.shape[0]
-                frames = analysis.push(block)
-                builder.add_block(frames.time, frames.weights)
-            if seen > 0:
-                frames = analysis.finish()
-                builder.add_block(frames.time, frames.weights)
+            return analyze_blocks(reader.blocks(), reader.format.sample_rate, options, frame_rate, causal, os.path.basename(path))
         except WavFormatError as error:
             raise InputError(str(error)) from None
         except OSError as error:
             raise InputError(_describe_os_error(error)) from None
+
+
+def analyze_blocks(
+    blocks, sample_rate: int, options: dict, frame_rate: float, causal: bool, source: str, on_output_frames=None, what: str = "file"
+) -> LipTrack:
+    """Runs the analysis over mono float32 blocks as they come (aligned with the audio unless ``causal``, see
+    :class:`~lipsync_live.offline.OfflineAnalysis`) and resamples to ``frame_rate``; shared by files and standard
+    input, so both give the same frames for the same samples.
+
+    Args:
+        on_output_frames: Receives each run of output frames as soon as it is decided (see
+            :class:`~lipsync_live.track.TrackBuilder`); default none.
+        what: What the input is called in the no-samples message (``file`` or ``stream``).
+
+    Raises:
+        InputError: for a sample rate out of range, a sample that is not finite, or no samples.
+        WavFormatError: from the blocks.
+    """
+    # Half a sample: an analysis frame that ends within rounding of t_k counts for frame k.
+    builder = TrackBuilder(frame_rate, 0.5 / sample_rate, on_output_frames)
+    if not MIN_SAMPLE_RATE <= sample_rate <= MAX_SAMPLE_RATE:
+        raise InputError(f"sample rate {sample_rate} Hz is outside {MIN_SAMPLE_RATE}…{MAX_SAMPLE_RATE} Hz")
+    analysis = OfflineAnalysis(sample_rate, causal=causal, **options)
+    seen = 0
+    for block in blocks:
+        bad = np.flatnonzero(~np.isfinite(block))
+        if bad.size:
+            index = seen + int(bad[0])
+            value = float(block[bad[0]])
+            shown = "NaN" if math.isnan(value) else ("Infinity" if value > 0 else "-Infinity")
+            at = index / sample_rate
+            from .jsformat import to_fixed
+
+            raise InputError(f"sample {index} (at {to_fixed(at, 3)} s) is {shown}; audio samples must be finite")
+        seen += block.shape[0]
+        frames = analysis.push(block)
+        builder.add_block(frames.time, frames.weights)
     if seen == 0:
-        raise InputError("no audio samples in the file")
+        raise InputError(f"no audio samples in the {what}")
+    frames = analysis.finish()
+    builder.add_block(frames.time, frames.weights)
     resolved = analysis.engine.options
     metadata = TrackMetadata(
-        source=os.path.basename(path),
+        source=source,
         duration=seen / sample_rate,
         sample_rate=sample_rate,
         frame_rate=frame_rate,
@@ -376,7 +411,90 @@ def _describe_write_error(error: OSError) -> str:
     return known.get(error.errno, f"error {error.strerror or error}")
 
 
-def run_analyze(args, stdout, stderr) -> int:
+def raw_layout(encoding: Optional[str], sample_rate_text: Optional[str], channels_text: Optional[str], stdin: bool):
+    """``(encoding, sample_rate, channels)`` from ``--raw``, ``--sample-rate``, ``--channels``, or None for a WAV stream."""
+    if encoding is None:
+        if sample_rate_text is not None or channels_text is not None:
+            raise UsageError("--sample-rate and --channels describe --raw input (a WAV carries its own)")
+        return None
+    if not stdin:
+        raise UsageError("--raw describes standard input: give - as the input")
+    encoding = _one_of("raw", encoding, RAW_ENCODINGS, "s16le")
+    sample_rate = js_number_argument("sample-rate", sample_rate_text)
+    if sample_rate is None:
+        raise UsageError("--raw needs --sample-rate HZ (the rate of the samples)")
+    if sample_rate != int(sample_rate) or not MIN_SAMPLE_RATE <= sample_rate <= MAX_SAMPLE_RATE:
+        raise UsageError(f"--sample-rate must be a whole number of Hz from {MIN_SAMPLE_RATE} to {MAX_SAMPLE_RATE} (got {sample_rate_text})")
+    channels = js_number_argument("channels", channels_text)
+    channels = 1 if channels is None else channels
+    if channels != int(channels) or not 1 <= channels <= MAX_CHANNELS:
+        raise UsageError(f"--channels must be a whole number from 1 to {MAX_CHANNELS} (got {channels_text})")
+    return encoding, int(sample_rate), int(channels)
+
+
+def run_stdin(stream_factory, output, raw, options, frame_rate, causal, format_name, rig_name, extended_shapes, stdout, stderr) -> int:
+    """``analyze -``: standard input analysed as it arrives. With ``-f jsonl`` and no ``-o`` each run of output
+    frames is written and flushed as soon as it is decided (whole lines only, also when the stream fails later);
+    every other format, and ``-o``, once the stream has ended."""
+    from .formats import JsonlLines
+
+    rig = RIGS[rig_name]
+    streamed = format_name == "jsonl" and output is None
+    on_output_frames = None
+    if streamed:
+        lines = JsonlLines(rig)
+
+        def on_output_frames(first, weights):
+            stdout.write("".join(lines.frame_lines(first, frame_rate, weights)))
+            stdout.flush()
+
+    def fail(problem: str) -> int:
+        stderr.write(f"{ERROR_PREFIX}{STDIN_NAME}: {problem}\n")
+        return EXIT_SOME_FAILED
+
+    reader = None
+    try:
+        if raw is None:
+            reader = WavReader(stream_factory(), READ_BLOCK_BYTES, unknown_length=True)
+        else:
+            reader = raw_reader(stream_factory(), raw[0], raw[2], raw[1], READ_BLOCK_BYTES)
+        track = analyze_blocks(
+            reader.blocks(), reader.format.sample_rate, options, frame_rate, causal, STDIN_SOURCE, on_output_frames, "stream"
+        )
+    except WavFormatError as error:
+        message = str(error)
+        if message == "empty file (0 bytes)":
+            return fail("standard input is empty (0 bytes)")
+        if message.startswith("not a WAV file"):
+            message += "; standard input takes a WAV stream, or raw PCM with --raw s16le|f32le --sample-rate HZ"
+        return fail(message)
+    except InputError as error:
+        if reader is not None and reader.bytes_read == 0:
+            return fail("standard input is empty (0 bytes)")
+        return fail(str(error))
+    except OSError as error:
+        return fail(_describe_os_error(error))
+    if streamed:
+        return EXIT_OK
+    chunks = EXPORTERS[format_name].export(track, rig_name, rig, extended_shapes)
+    if output is None:
+        for chunk in chunks:
+            stdout.write(chunk)
+        stdout.flush()
+        return EXIT_OK
+    try:
+        write_atomically(output, chunks)
+    except OSError as error:
+        return fail(f"cannot write {output}: {_describe_write_error(error)}")
+    return EXIT_OK
+
+
+def stdin_stream():
+    """Standard input as unbuffered bytes: each ``read`` returns what has arrived, so frames follow the stream."""
+    return open(sys.stdin.fileno(), "rb", buffering=0, closefd=False)
+
+
+def run_analyze(args, stdout, stderr, stdin_stream=stdin_stream) -> int:
     if args.help:
         stdout.write(HELP)
         return EXIT_OK
@@ -384,6 +502,12 @@ def run_analyze(args, stdout, stderr) -> int:
         raise UsageError("analyze needs at least one input file or folder")
     if args.output is not None and args.out_dir is not None:
         raise UsageError("use either -o/--output or --out-dir, not both")
+    stdin = STDIN_INPUT in args.inputs
+    if stdin and len(args.inputs) > 1:
+        raise UsageError("- (standard input) must be the only input")
+    if stdin and args.out_dir is not None:
+        raise UsageError("--out-dir needs named inputs; write standard input's result with -o FILE or to stdout")
+    raw = raw_layout(args.raw, args.sample_rate, args.channels, stdin)
     frame_rate = js_number_argument("frame-rate", args.frame_rate)
     frame_rate = DEFAULT_FRAME_RATE if frame_rate is None else frame_rate
     if not (0 < frame_rate <= MAX_FRAME_RATE):
@@ -395,6 +519,8 @@ def run_analyze(args, stdout, stderr) -> int:
     if not re.fullmatch(r"[GHX]*", extended_shapes) or len(set(extended_shapes)) != len(extended_shapes):
         raise UsageError(f'--extended-shapes must be letters from GHX, each at most once (got "{extended_shapes}")')
     exporter = EXPORTERS[format_name]
+    if stdin:
+        return run_stdin(stdin_stream, args.output, raw, options, frame_rate, args.causal, format_name, rig_name, extended_shapes, stdout, stderr)
     jobs, failures, usage = plan_jobs(args.inputs, args.output, args.out_dir, exporter.extension)
     if usage is not None:
         raise UsageError(usage)

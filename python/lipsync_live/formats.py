@@ -13,7 +13,7 @@ from typing import Callable, Iterable, List, Mapping, Optional
 
 import numpy as np
 
-from .jsformat import js_stringify, to_fixed
+from .jsformat import js_number, js_stringify, to_fixed
 from .rigs import evaluate_channel
 from .track import LipTrack
 
@@ -95,6 +95,53 @@ def export_json(track: LipTrack, rig_name: str, rig, extended_shapes: str = "GHX
             lines.append(("\n    [" if k == 0 else ",\n    [") + ",".join([times[k], *cells[row * width : (row + 1) * width]]) + "]")
         yield "".join(lines)
     yield "\n  ]\n}\n" if track.frame_count > 0 else "]\n}\n"
+
+
+class JsonlLines:
+    """JSON lines, one object per output frame, as the Node ``JsonlLines`` writes them:
+    ``{"time":0.0167,"kiss":0,"lipsClosed":0,"mouthOpen":0.1234}`` with the rig's channel names as keys, every
+    number rounded to 4 decimals as ``fixed4`` rounds it and written as JSON writes that number.
+
+    Args:
+        rig: The rig whose channels are written, in table order.
+    """
+
+    def __init__(self, rig) -> None:
+        self._keys = [f",{js_stringify(name)}:" for name in rig]
+        self._rig = rig
+
+    def lines(self, times, values: np.ndarray) -> List[str]:
+        """The lines (each with its newline) of frames at ``times`` (s) with (frames, channels) channel ``values``."""
+        texts_time = fixed4_all(times)
+        width = len(self._keys)
+        cells = fixed4_all(values)
+        out = []
+        for row, time_text in enumerate(texts_time):
+            parts = ['{"time":', js_number(float(time_text))]
+            for c, key in enumerate(self._keys):
+                parts.append(key)
+                parts.append(js_number(float(cells[row * width + c])))
+            parts.append("}\n")
+            out.append("".join(parts))
+        return out
+
+    def frame_lines(self, first_index: int, frame_rate: float, weights: np.ndarray) -> List[str]:
+        """The lines of output frames ``first_index`` ... (time index / frame_rate) with (n, 3) float32 ``weights``."""
+        weights = np.asarray(weights, dtype=np.float64).reshape(-1, 3)
+        times = np.arange(first_index, first_index + weights.shape[0], dtype=np.float64) / frame_rate
+        if not self._rig:
+            values = np.zeros((weights.shape[0], 0))
+        else:
+            values = np.stack([evaluate_channel(mapping, weights) for mapping in self._rig.values()], axis=-1)
+        return self.lines(times, values)
+
+
+def export_jsonl(track: LipTrack, rig_name: str, rig, extended_shapes: str = "GHX") -> Iterable[str]:
+    """``jsonl``: one JSON object per output frame (see :class:`JsonlLines`), no header, no metadata."""
+    writer = JsonlLines(rig)
+    for first in range(0, track.frame_count, ROWS_PER_CHUNK):
+        last = min(first + ROWS_PER_CHUNK, track.frame_count)
+        yield "".join(writer.frame_lines(first, track.metadata.frame_rate, track.weights[first:last]))
 
 
 def export_three_clip(track: LipTrack, rig_name: str, rig, extended_shapes: str = "GHX") -> Iterable[str]:
@@ -281,6 +328,7 @@ EXPORTERS = {
         Exporter("csv", ".csv", "comma-separated: time,<channel>... one row per output frame, 4 decimals", export_csv),
         Exporter("tsv", ".tsv", "tab-separated, the same columns as csv", export_tsv),
         Exporter("json", ".json", "JSON: formatVersion, metadata, channels and frames [[time, w1, ...], ...]", export_json),
+        Exporter("jsonl", ".jsonl", 'JSON lines: {"time":...,"<channel>":...} per output frame, 4 decimals', export_jsonl),
         Exporter("rhubarb-json", ".rhubarb.json", "Rhubarb Lip Sync's JSON: mouthCues with shapes A-H and X", export_rhubarb_json),
         Exporter("rhubarb-tsv", ".rhubarb.tsv", "Rhubarb Lip Sync's TSV: start time and shape per cue, X at the end", export_rhubarb_tsv),
         Exporter("three-clip", ".clip.json", "three.js AnimationClip JSON (AnimationClip.parse) driving morphTargetInfluences", export_three_clip),

@@ -88,9 +88,12 @@ class TrackBuilder:
         tolerance_seconds: How much later than ``t_k`` an analysis frame may end and still count for
             frame k, in seconds, in [0, 1 / frame_rate); default 1e-9 (float rounding only). The
             CLI passes half a sample, as the Node CLI does.
+        on_output_frames: Called as ``on_output_frames(first_index, weights)`` with each run of output frames as
+            soon as they are decided (by the first analysis frame after them, or by :meth:`finish`): the index of
+            the first and their (n, 3) float32 weights, for output that streams; default none.
     """
 
-    def __init__(self, frame_rate: float, tolerance_seconds: float = TIME_EPSILON) -> None:
+    def __init__(self, frame_rate: float, tolerance_seconds: float = TIME_EPSILON, on_output_frames=None) -> None:
         if not (np.isfinite(frame_rate) and frame_rate > 0):
             raise ValueError(f"frame_rate must be > 0 Hz (got {frame_rate!r})")
         if not (0 <= tolerance_seconds < 1 / frame_rate):
@@ -100,6 +103,7 @@ class TrackBuilder:
         self._parts = []
         self._count = 0
         self._held = np.zeros(3, dtype=np.float32)
+        self._on_output_frames = on_output_frames
 
     @property
     def frame_count(self) -> int:
@@ -116,8 +120,11 @@ class TrackBuilder:
                 break
             count += 1
         if count > start:
-            self._parts.append(np.repeat(self._held[None, :], count - start, axis=0))
+            part = np.repeat(self._held[None, :], count - start, axis=0)
+            self._parts.append(part)
             self._count = count
+            if self._on_output_frames is not None:
+                self._on_output_frames(start, part)
 
     def add_block(self, times, weights) -> None:
         """Adds analysis frames in time order: their times (s) and (n, 3) weights."""

@@ -9,6 +9,7 @@ float32), so both CLIs feed the engine the same numbers.
 
 from __future__ import annotations
 
+import math
 import struct
 from dataclasses import dataclass
 from typing import BinaryIO, Iterator
@@ -17,6 +18,9 @@ import numpy as np
 
 #: Bytes read per call: the one fixed buffer that bounds memory while decoding.
 READ_BLOCK_BYTES = 64 * 1024
+#: Data-chunk sizes that a WAV written to a pipe carries because its writer could not seek back to fill in the real
+#: one: 0, 0xFFFFFFFF (ffmpeg writes -1) and 0x7FFFF000 (sox); with ``unknown_length`` they mean "to the end".
+UNKNOWN_DATA_SIZES = (0, 0xFFFFFFFF, 0x7FFFF000)
 #: The largest ``fmt `` chunk accepted, in bytes (a real one is 16, 18 or 40).
 MAX_FMT_CHUNK_BYTES = 1024
 
@@ -145,20 +149,27 @@ class WavReader:
         ...         engine.push(block)
 
     Args:
-        stream: A binary file object positioned at the start of the RIFF header.
+        stream: A binary file object positioned at the start of the RIFF header. :meth:`blocks` decodes what each
+            ``read`` call returns, so an unbuffered pipe (``open(fd, "rb", buffering=0)``) yields samples as they
+            arrive.
         block_bytes: Bytes read per call; default 64 KiB.
+        unknown_length: Read a data chunk whose size is one of :data:`UNKNOWN_DATA_SIZES` to the end of the
+            stream, as a WAV written to a pipe needs (standard input); default False (a file keeps its declared
+            size, so that a lying header is reported as truncated).
 
     Raises:
         WavFormatError: (from the constructor or :meth:`blocks`) for anything that is not a decodable WAV.
     """
 
-    def __init__(self, stream: BinaryIO, block_bytes: int = READ_BLOCK_BYTES) -> None:
+    def __init__(self, stream: BinaryIO, block_bytes: int = READ_BLOCK_BYTES, unknown_length: bool = False) -> None:
         self._stream = stream
+        self._unknown_length = unknown_length
         self._block_bytes = block_bytes
         self.bytes_read = 0
         self.frames_decoded = 0
         self.format: WavFormat = None  # type: ignore[assignment]
         self.data_bytes = 0
+        self._kind = "WAV"
         self._read_header()
 
     def _read(self, count: int) -> bytes:
@@ -223,7 +234,7 @@ class WavReader:
             elif chunk_id == "data":
                 if self.format is None:
                     raise WavFormatError("WAV data chunk comes before the fmt chunk")
-                self.data_bytes = size
+                self.data_bytes = None if self._unknown_length and size in UNKNOWN_DATA_SIZES else size
                 return
             else:
                 skipped = self._skip(size + pad)
@@ -239,14 +250,21 @@ class WavReader:
             WavFormatError: when the file ends before the declared data does.
         """
         fmt = self.format
-        remaining = self.data_bytes
+        remaining = math.inf if self.data_bytes is None else self.data_bytes
         carry = b""
         while remaining > 0:
-            chunk = self._read(min(self._block_bytes, remaining))
+            chunk = self._stream.read(int(min(self._block_bytes, remaining)))
             if not chunk:
+                if self.data_bytes is None:
+                    if carry:
+                        raise WavFormatError(
+                            f"truncated {self._kind}: it ends inside a sample frame ({len(carry)} of its {fmt.block_align} bytes)"
+                        )
+                    return
                 raise WavFormatError(
                     f"truncated WAV: the data chunk declares {self.data_bytes} bytes but the file ends after {self.data_bytes - remaining}"
                 )
+            self.bytes_read += len(chunk)
             remaining -= len(chunk)
             raw = carry + chunk
             whole = len(raw) - len(raw) % fmt.block_align
@@ -255,6 +273,32 @@ class WavReader:
                 block = decode_frames(raw[:whole], fmt)
                 self.frames_decoded += block.shape[0]
                 yield block
+
+
+def raw_reader(stream: BinaryIO, encoding: str, channels: int, sample_rate: int, block_bytes: int = READ_BLOCK_BYTES) -> WavReader:
+    """A :class:`WavReader` over headerless PCM: every byte is sample data, to the end of the stream.
+
+    Args:
+        stream: The bytes (an unbuffered pipe yields samples as they arrive).
+        encoding: ``s16le`` (signed 16-bit little-endian) or ``f32le`` (32-bit float little-endian).
+        channels: Interleaved channels (>= 1), averaged to mono.
+        sample_rate: Sample rate in Hz.
+        block_bytes: Bytes read per call; default 64 KiB.
+
+    Raises:
+        WavFormatError: (from :meth:`WavReader.blocks`) when the stream ends inside a sample frame.
+    """
+    tag, bits = (_PCM, 16) if encoding == "s16le" else (_IEEE_FLOAT, 32)
+    reader = WavReader.__new__(WavReader)
+    reader._stream = stream
+    reader._block_bytes = block_bytes
+    reader._unknown_length = True
+    reader._kind = "stream"
+    reader.bytes_read = 0
+    reader.frames_decoded = 0
+    reader.format = parse_fmt_chunk(struct.pack("<HHIIHH", tag, channels, sample_rate, 0, channels * bits // 8, bits))
+    reader.data_bytes = None
+    return reader
 
 
 def read_wav(path) -> tuple:

@@ -8,7 +8,9 @@ import {
   type PresetName,
 } from '../core/index.js';
 import { FORMAT_NAMES, type FormatName } from '../core/formats/index.js';
+import { MAX_SAMPLE_RATE, MIN_SAMPLE_RATE } from '../core/index.js';
 import { RIG_NAMES, type RigName } from '../core/rigs.js';
+import { RAW_ENCODINGS, type RawEncoding, type RawPcmLayout } from './analyze.js';
 
 /** A command line that cannot run; exit code 2. */
 export class UsageError extends Error {
@@ -47,7 +49,16 @@ export interface AnalyzeCommand {
   readonly machineReadable: boolean;
   /** `--quiet`: no progress, only errors. */
   readonly quiet: boolean;
+  /** The input is standard input (`-`, the only input). */
+  readonly stdin: boolean;
+  /** `--raw`, `--sample-rate`, `--channels`: the layout of headerless PCM on standard input; `null` for a WAV stream. */
+  readonly raw: RawPcmLayout | null;
 }
+
+/** The input name that means standard input. */
+export const STDIN_INPUT = '-';
+/** Most `--channels` accepted (a WAV's 16-bit channel count). */
+export const MAX_CHANNELS = 65535;
 
 /** What the command line asks for. */
 export type Command = AnalyzeCommand | { readonly command: 'help' } | { readonly command: 'version' };
@@ -61,10 +72,13 @@ export const MAX_FRAME_RATE = 1000;
 export function helpText(defaultJobs: number): string {
   const defaults = PRESETS[DEFAULT_PRESET];
   return `Usage: lipsync analyze INPUT... [options]
+       lipsync analyze - [--raw s16le|f32le --sample-rate HZ [--channels N]] [options]
 
 Bakes lip-sync tracks from audio files. INPUT is a file or a folder (searched recursively for
 .wav .wave .mp3 .ogg .oga .opus .flac). With one file and no -o/--out-dir the result goes to
 standard output; otherwise each input gets a file (beside the input, or under --out-dir).
+INPUT - reads a WAV stream, or raw PCM with --raw, from standard input, analysed as it arrives:
+-f jsonl writes each frame's line as soon as it is known, other formats at the end of the stream.
 
 Output
   -o, --output FILE       write the result of the single input to FILE
@@ -75,6 +89,11 @@ Output
       --extended-shapes S Rhubarb formats: which of G H X to use, e.g. "" for A–F only (default GHX)
       --causal            the live engine's frames, as the browser node shows them (late by the
                           analysis window and smoothing); default: aligned with the audio
+
+Standard input (INPUT -)
+      --raw ENCODING      headerless PCM: ${RAW_ENCODINGS.join(' | ')} (little-endian); default: a WAV stream
+      --sample-rate HZ    sample rate of --raw input, ${MIN_SAMPLE_RATE} … ${MAX_SAMPLE_RATE} (required with --raw)
+      --channels N        interleaved channels of --raw input, averaged to mono (default 1)
 
 Analysis (defaults come from the preset)
       --preset NAME       ${PRESET_NAMES.join(' | ')} (default ${DEFAULT_PRESET})
@@ -131,6 +150,9 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
         rig: { type: 'string' },
         'frame-rate': { type: 'string' },
         'extended-shapes': { type: 'string' },
+        raw: { type: 'string' },
+        'sample-rate': { type: 'string' },
+        channels: { type: 'string' },
         causal: { type: 'boolean' },
         preset: { type: 'string' },
         sensitivity: { type: 'string' },
@@ -156,6 +178,12 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
   if (values.output !== undefined && values['out-dir'] !== undefined) {
     throw new UsageError('use either -o/--output or --out-dir, not both');
   }
+  const stdin = inputs.includes(STDIN_INPUT);
+  if (stdin && inputs.length > 1) throw new UsageError('- (standard input) must be the only input');
+  if (stdin && values['out-dir'] !== undefined) {
+    throw new UsageError("--out-dir needs named inputs; write standard input's result with -o FILE or to stdout");
+  }
+  const raw = rawLayout(values.raw, values['sample-rate'], values.channels, stdin);
   const frameRate = number('frame-rate', values['frame-rate']) ?? DEFAULT_FRAME_RATE;
   if (!(frameRate > 0 && frameRate <= MAX_FRAME_RATE)) {
     throw new UsageError(`--frame-rate must be > 0 and ≤ ${MAX_FRAME_RATE} frames per second (got ${frameRate})`);
@@ -201,5 +229,35 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
     jobs,
     machineReadable: values['machine-readable'] === true,
     quiet: values.quiet === true,
+    stdin,
+    raw,
   };
+}
+
+function rawLayout(
+  encoding: string | undefined,
+  sampleRateText: string | undefined,
+  channelsText: string | undefined,
+  stdin: boolean,
+): RawPcmLayout | null {
+  if (encoding === undefined) {
+    if (sampleRateText !== undefined || channelsText !== undefined) {
+      throw new UsageError('--sample-rate and --channels describe --raw input (a WAV carries its own)');
+    }
+    return null;
+  }
+  if (!stdin) throw new UsageError('--raw describes standard input: give - as the input');
+  const rawEncoding = oneOf<RawEncoding>('raw', encoding, RAW_ENCODINGS, 's16le');
+  const sampleRate = number('sample-rate', sampleRateText);
+  if (sampleRate === undefined) throw new UsageError('--raw needs --sample-rate HZ (the rate of the samples)');
+  if (!Number.isInteger(sampleRate) || sampleRate < MIN_SAMPLE_RATE || sampleRate > MAX_SAMPLE_RATE) {
+    throw new UsageError(
+      `--sample-rate must be a whole number of Hz from ${MIN_SAMPLE_RATE} to ${MAX_SAMPLE_RATE} (got ${sampleRateText})`,
+    );
+  }
+  const channels = number('channels', channelsText) ?? 1;
+  if (!Number.isInteger(channels) || channels < 1 || channels > MAX_CHANNELS) {
+    throw new UsageError(`--channels must be a whole number from 1 to ${MAX_CHANNELS} (got ${channelsText})`);
+  }
+  return { encoding: rawEncoding, sampleRate, channels };
 }

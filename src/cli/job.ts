@@ -3,7 +3,7 @@ import { createWriteStream } from 'node:fs';
 import { mkdir, rename, stat, unlink } from 'node:fs/promises';
 import { basename, dirname, join } from 'node:path';
 import type { Writable } from 'node:stream';
-import { EXPORTERS, type FormatName } from '../core/formats/index.js';
+import { EXPORTERS, type FormatName, type LipTrack } from '../core/formats/index.js';
 import { RIGS, type RigName } from '../core/rigs.js';
 import { analyzeFile, type AnalyzeSettings } from './analyze.js';
 import { InputError } from './decode.js';
@@ -155,8 +155,26 @@ export async function runJob(
     if (error instanceof InputError) return fail(error.message);
     return fail(`cannot analyse: ${(error as Error).message ?? String(error)}`);
   }
+  return writeTrack(job, settings, analyzed.track, stdout);
+}
+
+/**
+ * Writes a finished track where the job says: standard output, or its file (atomically). Never throws.
+ *
+ * @param job - Where the result goes (`input` names it in messages).
+ * @param settings - Format and rig.
+ * @param track - The analysed track.
+ * @param stdout - Where a `null` output goes.
+ */
+export async function writeTrack(
+  job: Job,
+  settings: JobSettings,
+  track: LipTrack,
+  stdout: Writable | null,
+): Promise<JobResult> {
+  const fail = (problem: string): JobResult => ({ ok: false, message: `lipsync-live: ${job.input}: ${problem}` });
   const exporter = EXPORTERS[settings.format];
-  const chunks = exporter.export(analyzed.track, {
+  const chunks = exporter.export(track, {
     rigName: settings.rig,
     rig: RIGS[settings.rig],
     mouthCues: { extendedShapes: settings.extendedShapes },
@@ -168,12 +186,12 @@ export async function runJob(
     } catch (error) {
       return fail(`cannot write to standard output (${(error as { code?: string }).code ?? (error as Error).message})`);
     }
-    return { ok: true, output: null, duration: analyzed.track.metadata.duration };
+    return { ok: true, output: null, duration: track.metadata.duration };
   }
   try {
     await writeAtomically(job.output, chunks);
   } catch (error) {
     return fail(`cannot write ${job.output}: ${describeWriteError(error)}`);
   }
-  return { ok: true, output: job.output, duration: analyzed.track.metadata.duration };
+  return { ok: true, output: job.output, duration: track.metadata.duration };
 }

@@ -7,9 +7,10 @@ import { readFileSync, readdirSync, unlinkSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { availableParallelism } from 'node:os';
 import { EXPORTERS } from '../core/formats/index.js';
-import { UsageError, helpText, parseCommandLine } from './args.js';
+import { UsageError, helpText, parseCommandLine, type AnalyzeCommand } from './args.js';
 import { runBatch } from './batch.js';
-import { temporaryPrefix, type Job } from './job.js';
+import { temporaryPrefix, type Job, type JobSettings } from './job.js';
+import { STDIN_NAME, runStdin } from './stdin.js';
 import { planJobs } from './inputs.js';
 import { BarReporter, MachineReporter, PlainReporter, type Reporter } from './progress.js';
 
@@ -73,6 +74,28 @@ function exitCleanlyOnSignals(jobs: readonly Job[]): void {
   }
 }
 
+function chooseReporter(command: AnalyzeCommand): Reporter {
+  if (command.machineReadable) return new MachineReporter(writeErr);
+  if (!command.quiet && process.stderr.isTTY) return new BarReporter(writeErr, process.stderr.columns || 80);
+  return new PlainReporter(writeErr);
+}
+
+/** `lipsync analyze -`: one job, standard input, analysed as it arrives (see {@link runStdin}). */
+async function analyzeStdin(
+  output: string | null,
+  raw: AnalyzeCommand['raw'],
+  settings: JobSettings,
+  reporter: Reporter,
+): Promise<number> {
+  const job: Job = { input: STDIN_NAME, output };
+  exitCleanlyOnSignals([job]);
+  reporter.start([job], 1);
+  const result = await runStdin(process.stdin, output, raw, settings, process.stdout);
+  reporter.done(0, result);
+  reporter.finish(result.ok ? 1 : 0, result.ok ? 0 : 1);
+  return result.ok ? EXIT_OK : EXIT_SOME_FAILED;
+}
+
 async function main(argv: readonly string[]): Promise<number> {
   const cores = availableParallelism();
   let command;
@@ -93,6 +116,16 @@ async function main(argv: readonly string[]): Promise<number> {
     process.stdout.write(`lipsync-live ${version()}\n`);
     return EXIT_OK;
   }
+  const settings = {
+    engine: command.engine,
+    frameRate: command.frameRate,
+    causal: command.causal,
+    generator: `lipsync-live ${version()}`,
+    format: command.format,
+    rig: command.rig,
+    extendedShapes: command.extendedShapes,
+  };
+  if (command.stdin) return analyzeStdin(command.output, command.raw, settings, chooseReporter(command));
   const exporter = EXPORTERS[command.format];
   const plan = await planJobs(command.inputs, {
     output: command.output,
@@ -103,27 +136,10 @@ async function main(argv: readonly string[]): Promise<number> {
     writeErr(`lipsync-live: ${plan.usage}\nTry 'lipsync --help'.\n`);
     return EXIT_USAGE;
   }
-  let reporter: Reporter;
-  if (command.machineReadable) reporter = new MachineReporter(writeErr);
-  else if (!command.quiet && process.stderr.isTTY) reporter = new BarReporter(writeErr, process.stderr.columns || 80);
-  else reporter = new PlainReporter(writeErr);
+  const reporter = chooseReporter(command);
   exitCleanlyOnSignals(plan.jobs);
   for (const failure of plan.failures) reporter.failure(failure);
-  const summary = await runBatch(
-    plan.jobs,
-    {
-      engine: command.engine,
-      frameRate: command.frameRate,
-      causal: command.causal,
-      generator: `lipsync-live ${version()}`,
-      format: command.format,
-      rig: command.rig,
-      extendedShapes: command.extendedShapes,
-    },
-    command.jobs,
-    reporter,
-    process.stdout,
-  );
+  const summary = await runBatch(plan.jobs, settings, command.jobs, reporter, process.stdout);
   const failed = summary.failed + plan.failures.length;
   reporter.finish(summary.succeeded, failed);
   return failed > 0 ? EXIT_SOME_FAILED : EXIT_OK;

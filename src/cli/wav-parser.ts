@@ -139,6 +139,42 @@ export function parseFmtChunk(body: Uint8Array): Omit<WavFormat, 'dataBytes'> {
  * ```
  */
 export class WavParser {
+  /**
+   * Data-chunk sizes that a WAV written to a pipe carries because its writer could not seek back to fill in the
+   * real one: 0, 0xFFFFFFFF (ffmpeg writes −1) and 0x7FFFF000 (sox). With `unknownLength` they mean "to the end of the
+   * stream".
+   */
+  static readonly UNKNOWN_DATA_SIZES: readonly number[] = [0, 0xffffffff, 0x7ffff000];
+
+  /**
+   * A parser for headerless PCM: every byte is sample data in the given layout, until {@link WavParser.end}, which
+   * fails when the stream stops inside a sample frame.
+   *
+   * @param encoding - `pcm` (signed little-endian integers) or `float` (IEEE 754 little-endian).
+   * @param bitsPerSample - 8, 16, 24 or 32 for `pcm`; 32 or 64 for `float`.
+   * @param channels - Interleaved channels, ≥ 1 (averaged to mono).
+   * @param sampleRate - Sample rate in Hz (reported in {@link WavParser.format}).
+   * @throws {@link WavFormatError} for a layout the parser does not decode.
+   */
+  static raw(encoding: WavEncoding, bitsPerSample: number, channels: number, sampleRate: number): WavParser {
+    const parser = new WavParser({ unknownLength: true });
+    const fmt = new Uint8Array(16);
+    const view = new DataView(fmt.buffer);
+    view.setUint16(0, encoding === 'pcm' ? WAVE_FORMAT_PCM : WAVE_FORMAT_IEEE_FLOAT, true);
+    view.setUint16(2, channels, true);
+    view.setUint32(4, sampleRate, true);
+    view.setUint16(12, (channels * bitsPerSample) / 8, true);
+    view.setUint16(14, bitsPerSample, true);
+    parser.fmt = parseFmtChunk(fmt);
+    parser.partial = new Uint8Array(parser.fmt.blockAlign);
+    parser.headerless = true;
+    parser.state = 'data';
+    parser.remaining = Infinity;
+    return parser;
+  }
+
+  private readonly unknownLength: boolean;
+  private headerless = false;
   private state: State = 'riff';
   private header = new Uint8Array(MAX_FMT_CHUNK_BYTES);
   private headerFill = 0;
@@ -153,6 +189,15 @@ export class WavParser {
   private out = new Float32Array(0);
   private framesOut = 0;
   private bytesIn = 0;
+
+  /**
+   * @param options - `unknownLength` (default false): read a data chunk whose size is one of
+   *   {@link WavParser.UNKNOWN_DATA_SIZES} up to the end of the stream, as a WAV written to a pipe needs (standard
+   *   input); a file keeps its declared size, so that a lying header is reported as truncated.
+   */
+  constructor(options: { readonly unknownLength?: boolean } = {}) {
+    this.unknownLength = options.unknownLength === true;
+  }
 
   /** The format once the `fmt ` chunk has been read, else `null`. */
   get format(): WavFormat | null {
@@ -221,6 +266,13 @@ export class WavParser {
       case 'done':
         return;
       case 'data':
+        if (this.remaining === Infinity) {
+          if (this.partialFill === 0) return;
+          const block = (this.fmt as Omit<WavFormat, 'dataBytes'>).blockAlign;
+          throw new WavFormatError(
+            `truncated ${this.headerless ? 'stream' : 'WAV'}: it ends inside a sample frame (${this.partialFill} of its ${block} bytes)`,
+          );
+        }
         throw new WavFormatError(
           `truncated WAV: the data chunk declares ${this.dataBytes} bytes but the file ends after ${
             (this.dataBytes as number) - this.remaining
@@ -282,6 +334,12 @@ export class WavParser {
       this.headerNeed = size;
     } else if (this.chunkId === 'data') {
       if (!this.fmt) throw new WavFormatError('WAV data chunk comes before the fmt chunk');
+      if (this.unknownLength && WavParser.UNKNOWN_DATA_SIZES.includes(size)) {
+        this.dataBytes = null;
+        this.remaining = Infinity;
+        this.state = 'data';
+        return;
+      }
       this.dataBytes = size;
       this.remaining = size;
       this.state = size === 0 ? 'done' : 'data';

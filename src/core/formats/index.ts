@@ -5,14 +5,23 @@
  */
 import type { Exporter } from './exporter.js';
 import { jsonExporter } from './json.js';
+import { jsonlExporter } from './jsonl.js';
 import { rhubarbJsonExporter, rhubarbTsvExporter } from './rhubarb.js';
 import { csvExporter, tsvExporter } from './table.js';
 import { threeClipExporter } from './three-clip.js';
 
 export { fixed4, ROWS_PER_CHUNK, type Exporter, type ExportContext } from './exporter.js';
-export { TrackBuilder, frameTime, frameWeights, type LipTrack, type TrackMetadata } from './track.js';
+export {
+  TrackBuilder,
+  frameTime,
+  frameWeights,
+  type LipTrack,
+  type TrackMetadata,
+  type OutputFrameListener,
+} from './track.js';
 export { csvExporter, tsvExporter, rigRow } from './table.js';
 export { jsonExporter, JSON_FORMAT_VERSION } from './json.js';
+export { jsonlExporter, JsonlLines } from './jsonl.js';
 export {
   rhubarbJsonExporter,
   rhubarbTsvExporter,
@@ -33,6 +42,7 @@ export const EXPORTERS = {
   csv: csvExporter,
   tsv: tsvExporter,
   json: jsonExporter,
+  jsonl: jsonlExporter,
   'rhubarb-json': rhubarbJsonExporter,
   'rhubarb-tsv': rhubarbTsvExporter,
   'three-clip': threeClipExporter,

@@ -56,6 +56,12 @@ export function frameWeights(track: LipTrack, index: number, out: LipWeights): L
 }
 
 /**
+ * Receives one output frame of a {@link TrackBuilder}: its index k (time k / frameRate s) and its weights, stored
+ * as the track stores them (float32); the weights object is reused after the call.
+ */
+export type OutputFrameListener = (index: number, weights: Readonly<LipWeights>) => void;
+
+/**
  * Resamples analysis frames (at the engine's own hop) onto a fixed output frame rate by
  * sample-and-hold: output frame k at t_k = k / frameRate takes the weights of the latest
  * analysis frame whose time (end of its analysed audio) is at or before t_k + tolerance, and
@@ -79,15 +85,19 @@ export class TrackBuilder {
   private mouthOpen = new Float32Array(1024);
   private count = 0;
   private held: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+  private readonly stored: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
 
   private readonly tolerance: number;
+  private readonly onOutputFrame: OutputFrameListener | null;
 
   /**
    * @param frameRate - Output frames per second in Hz, finite and > 0.
    * @param toleranceSeconds - How much later than t_k an analysis frame may end and still count for
    *   frame k, in seconds, ≥ 0; default 1e-9 (float rounding only).
+   * @param onOutputFrame - Called with each output frame as soon as it is decided (by the first analysis frame
+   *   after it, or by {@link TrackBuilder.finish}), for output that streams; default none.
    */
-  constructor(frameRate: number, toleranceSeconds = 1e-9) {
+  constructor(frameRate: number, toleranceSeconds = 1e-9, onOutputFrame?: OutputFrameListener) {
     if (!Number.isFinite(frameRate) || frameRate <= 0) {
       throw new RangeError(`frameRate must be > 0 Hz (got ${frameRate})`);
     }
@@ -96,6 +106,7 @@ export class TrackBuilder {
     }
     this.frameRate = frameRate;
     this.tolerance = toleranceSeconds;
+    this.onOutputFrame = onOutputFrame ?? null;
   }
 
   /** Output frames so far. */
@@ -148,6 +159,14 @@ export class TrackBuilder {
     this.kiss[this.count] = this.held.kiss;
     this.lipsClosed[this.count] = this.held.lipsClosed;
     this.mouthOpen[this.count] = this.held.mouthOpen;
+    if (this.onOutputFrame !== null) {
+      // The stored (float32) values, so that a streamed frame carries exactly the numbers of the finished track.
+      const stored = this.stored;
+      stored.kiss = this.kiss[this.count] as number;
+      stored.lipsClosed = this.lipsClosed[this.count] as number;
+      stored.mouthOpen = this.mouthOpen[this.count] as number;
+      this.onOutputFrame(this.count, stored);
+    }
     this.count++;
   }
 }
