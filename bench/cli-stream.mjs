@@ -6,13 +6,15 @@
 //   from the moment the piece holding the audio at t was written to the line's arrival (ms): median, p95, max;
 // - the largest deviation of any value from the same audio analysed as a WAV file with the same flags.
 // Every figure is measured in this run; the machine is shared, so the wall figures vary from run to run.
+import { Buffer } from 'node:buffer';
 import { execFileSync, spawn } from 'node:child_process';
-import { mkdtempSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
+import { performance } from 'node:perf_hooks';
+import { setTimeout } from 'node:timers';
 import { fileURLToPath } from 'node:url';
 import { decodeWavBuffer } from '../dist/cli/wav-parser.js';
-import { readFileSync } from 'node:fs';
 
 const root = fileURLToPath(new URL('..', import.meta.url));
 const cli = join(root, 'dist/cli/main.js');
