@@ -464,13 +464,13 @@ def run_stdin(stream_factory, output, raw, options, frame_rate, causal, format_n
     except WavFormatError as error:
         message = str(error)
         if message == "empty file (0 bytes)":
-            return fail("standard input is empty (0 bytes)")
+            return fail("empty stream (0 bytes)")
         if message.startswith("not a WAV file"):
             message += "; standard input takes a WAV stream, or raw PCM with --raw s16le|f32le --sample-rate HZ"
         return fail(message)
     except InputError as error:
         if reader is not None and reader.bytes_read == 0:
-            return fail("standard input is empty (0 bytes)")
+            return fail("empty stream (0 bytes)")
         return fail(str(error))
     except OSError as error:
         return fail(_describe_os_error(error))

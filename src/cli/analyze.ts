@@ -208,7 +208,7 @@ export async function analyzeStream(
       parser.push(chunk, sink);
       if (parser.finished) break;
     }
-    if (bytes === 0) throw new InputError('standard input is empty (0 bytes)');
+    if (bytes === 0) throw new InputError('empty stream (0 bytes)');
     parser.end();
   } catch (error) {
     if (!(error instanceof WavFormatError)) throw error;

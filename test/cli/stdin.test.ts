@@ -292,7 +292,7 @@ describe('lipsync analyze - (standard input)', () => {
       ['--raw', 'f32le', '--sample-rate', rate],
       Buffer.alloc(0),
       1,
-      /standard input: standard input is empty \(0 bytes\)/,
+      /standard input: empty stream \(0 bytes\)/,
     ],
     [
       'a NaN sample in f32le',
