@@ -107,6 +107,8 @@ def _parser() -> argparse.ArgumentParser:
     live.add_argument("--input")
     live.add_argument("--stdin", action="store_true")
     live.add_argument("--sample-rate")
+    live.add_argument("--raw")
+    live.add_argument("--channels")
     live.add_argument("--device")
     live.add_argument("--as-fast-as-possible", action="store_true")
     live.add_argument("--rig")
@@ -121,7 +123,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 HELP = f"""Usage: {PROGRAM} analyze INPUT... [options]
-       {PROGRAM} live --osc HOST:PORT [--vmc] [--input FILE.wav | --stdin --sample-rate HZ] [options]
+       {PROGRAM} live --osc HOST:PORT [--vmc] [--input FILE.wav | --input - [--raw s16le|f32le --sample-rate HZ]] [options]
 
 analyze: bakes lip-sync tracks from WAV files (PCM 8/16/24/32-bit, float 32/64-bit, any channel
 count). INPUT is a file or a folder (searched recursively). With one file and no -o/--out-dir the
@@ -147,9 +149,12 @@ live: sends the weights every analysis frame as OSC over UDP.
       --address PREFIX    address prefix of the plain OSC layout (default /lipsync)
       --rig NAME          channels added to the plain OSC layout (default paper)
       --input FILE.wav    read a WAV file instead of the microphone
-      --stdin             read raw mono float32 little-endian samples from standard input
-      --sample-rate HZ    rate of --stdin samples, or of the microphone (default 48000)
-      --device NAME       microphone device (sounddevice name or index)
+      --input -           read standard input as it arrives: a WAV stream, or raw PCM with --raw
+      --raw ENCODING      --input - is headerless PCM: {' | '.join(RAW_ENCODINGS)} (little-endian)
+      --channels N        interleaved channels of --raw input, averaged to mono (default 1)
+      --stdin             the same as --input - --raw f32le (mono float32 samples)
+      --sample-rate HZ    rate of --raw / --stdin samples, or of the microphone (default 48000)
+      --device NAME       microphone device (sounddevice name or index, e.g. pulse)
       --as-fast-as-possible  do not pace a file or stdin in real time
 
 Analysis (both commands; defaults come from the preset)
@@ -549,7 +554,7 @@ def run_analyze(args, stdout, stderr, stdin_stream=stdin_stream) -> int:
 
 
 def run_live_command(args, stdout, stderr) -> int:
-    from .live import microphone_blocks, raw_float32_blocks, run_live, stdin_binary, wav_blocks
+    from .live import microphone_blocks, run_live, stream_blocks, wav_blocks
     from .osc import OscSender, parse_host_port
 
     if args.help:
@@ -559,6 +564,16 @@ def run_live_command(args, stdout, stderr) -> int:
         raise UsageError("live needs --osc HOST:PORT")
     if args.input is not None and args.stdin:
         raise UsageError("use either --input FILE or --stdin, not both")
+    from_stdin = args.stdin or args.input == STDIN_INPUT
+    if args.stdin:
+        if args.raw is not None:
+            raise UsageError("--stdin reads float32 samples; for other encodings use --input - --raw ENCODING")
+        args.raw = "f32le"
+        if args.sample_rate is None:
+            raise UsageError("--stdin needs --sample-rate HZ")
+    raw = raw_layout(args.raw, None if args.raw is None else args.sample_rate, args.channels, from_stdin)
+    if args.raw is None and args.sample_rate is not None and args.input is not None:
+        raise UsageError("--sample-rate describes --raw input or the microphone (a WAV carries its own)")
     options = engine_options(args)
     rig_name = _one_of("rig", args.rig, RIG_NAMES, "paper")
     if not args.address.startswith("/") or args.address.endswith("/"):
@@ -569,13 +584,12 @@ def run_live_command(args, stdout, stderr) -> int:
     except LipSyncError as error:
         raise UsageError(str(error)[len(ERROR_PREFIX) :]) from None
     pace = not args.as_fast_as_possible
-    if args.input is not None:
+    if from_stdin:
+        rate, blocks = stream_blocks(stdin_stream(), raw)
+        source = STDIN_NAME
+    elif args.input is not None:
         rate, blocks = wav_blocks(args.input)
         source = args.input
-    elif args.stdin:
-        if sample_rate is None:
-            raise UsageError("--stdin needs --sample-rate HZ")
-        rate, blocks, source = sample_rate, raw_float32_blocks(stdin_binary()), "standard input"
     else:
         rate = 48000 if sample_rate is None else sample_rate
         blocks, source, pace = microphone_blocks(int(rate), args.device), "the microphone", False
@@ -591,6 +605,8 @@ def run_live_command(args, stdout, stderr) -> int:
     finally:
         sender.close()
     stderr.write(f"lipsync-live: sent {sent} frames\n")
+    if getattr(blocks, "overflows", 0):
+        stderr.write(f"lipsync-live: the microphone overflowed {blocks.overflows} times (audio was lost)\n")
     return EXIT_OK
 
 

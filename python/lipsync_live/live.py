@@ -1,4 +1,4 @@
-"""Live output: audio in (file, raw stdin or microphone), weights out over OSC every analysis frame.
+"""Live output: audio in (file, standard input or microphone), weights out over OSC every analysis frame.
 
 Two message layouts (see ``python/README.md``):
 
@@ -11,7 +11,6 @@ Two message layouts (see ``python/README.md``):
 
 from __future__ import annotations
 
-import sys
 import time
 from types import MappingProxyType
 from typing import BinaryIO, Callable, Iterator, List, Mapping
@@ -79,49 +78,90 @@ def wav_blocks(path: str) -> tuple:
     return reader.format.sample_rate, blocks()
 
 
-def raw_float32_blocks(stream: BinaryIO) -> Iterator[np.ndarray]:
-    """Mono little-endian float32 samples from a byte stream, until it ends."""
-    carry = b""
-    while True:
-        chunk = stream.read(LIVE_BLOCK_SAMPLES * 4)
-        if not chunk:
-            break
-        raw = carry + chunk
-        whole = len(raw) - len(raw) % 4
-        carry = raw[whole:]
-        if whole:
-            yield np.frombuffer(raw[:whole], dtype="<f4")
+def stream_blocks(stream: BinaryIO, raw=None, name: str = "standard input") -> tuple:
+    """``(sample_rate, blocks)`` for audio arriving on a byte stream (``--input -``), decoded as it arrives.
 
-
-def microphone_blocks(sample_rate: int, device=None) -> Iterator[np.ndarray]:
-    """Blocks from the default (or given) input device through ``sounddevice``; runs until interrupted.
+    Args:
+        stream: The bytes; an unbuffered pipe (``open(fd, "rb", buffering=0)``) yields samples as they arrive.
+        raw: ``(encoding, sample_rate, channels)`` for headerless PCM (``s16le`` or ``f32le``), or None for a WAV
+            stream (whose data size may be a pipe's placeholder, see :data:`~lipsync_live.wav.UNKNOWN_DATA_SIZES`).
+        name: What the stream is called in messages.
 
     Raises:
-        LipSyncError: at once (not on the first block) when ``sounddevice`` is not installed.
+        LipSyncError: (at once for a bad WAV header, or from the blocks) naming the problem.
     """
+    from .wav import READ_BLOCK_BYTES, WavFormatError, WavReader, raw_reader
+
     try:
-        import sounddevice  # optional dependency, only for the microphone
-    except ImportError:
-        raise LipSyncError("the microphone needs the sounddevice package: pip install 'lipsync-live[mic]'") from None
-    import queue
+        if raw is None:
+            reader = WavReader(stream, READ_BLOCK_BYTES, unknown_length=True)
+        else:
+            reader = raw_reader(stream, raw[0], raw[2], raw[1], READ_BLOCK_BYTES)
+    except WavFormatError as error:
+        raise LipSyncError(f"{name}: {error}") from None
 
     def blocks() -> Iterator[np.ndarray]:
+        try:
+            for block in reader.blocks():
+                for at in range(0, block.shape[0], LIVE_BLOCK_SAMPLES):
+                    yield block[at : at + LIVE_BLOCK_SAMPLES]
+        except WavFormatError as error:
+            raise LipSyncError(f"{name}: {error}") from None
+
+    return reader.format.sample_rate, blocks()
+
+
+class MicrophoneBlocks:
+    """Blocks from an input device through ``sounddevice``, until interrupted; iterate over it once.
+
+    Attributes:
+        overflows: Callbacks in which PortAudio reported an input overflow (audio lost because this process did
+            not keep up); the command reports them when it stops.
+    """
+
+    def __init__(self, sample_rate: int, device=None) -> None:
+        try:
+            import sounddevice  # optional dependency, only for the microphone
+        except ImportError:
+            raise LipSyncError("the microphone needs the sounddevice package: pip install 'lipsync-live[mic]'") from None
+        self._sounddevice = sounddevice
+        self.sample_rate = sample_rate
+        self.device = device
+        self.overflows = 0
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        import queue
+
         pending: "queue.Queue[np.ndarray]" = queue.Queue()
 
         def on_audio(data, frames, time_info, status):  # sounddevice's callback signature
+            if status.input_overflow:
+                self.overflows += 1
             pending.put(data[:, 0].copy())
 
         try:
-            stream = sounddevice.InputStream(
-                samplerate=sample_rate, channels=1, dtype="float32", blocksize=LIVE_BLOCK_SAMPLES, device=device, callback=on_audio
-            )
+            stream = self._sounddevice.InputStream(
+                samplerate=self.sample_rate, channels=1, dtype="float32", blocksize=LIVE_BLOCK_SAMPLES,
+                device=self.device, callback=on_audio,
+            )  # fmt: skip
         except Exception as error:  # PortAudio reports a missing or busy device with its own error types
             raise LipSyncError(f"cannot open the microphone ({error})") from None
         with stream:
             while True:
                 yield pending.get()
 
-    return blocks()
+
+def microphone_blocks(sample_rate: int, device=None) -> MicrophoneBlocks:
+    """Blocks from the default (or given) input device through ``sounddevice``; runs until interrupted.
+
+    Args:
+        sample_rate: The rate to open the device at, in Hz (PortAudio and the sound server convert).
+        device: A sounddevice device name or index (e.g. ``pulse``); default the system's default input.
+
+    Raises:
+        LipSyncError: at once (not on the first block) when ``sounddevice`` is not installed.
+    """
+    return MicrophoneBlocks(sample_rate, device)
 
 
 def run_live(
@@ -170,8 +210,3 @@ def run_live(
             send(encode_bundle(messages))
             sent += 1
     return sent
-
-
-def stdin_binary() -> BinaryIO:
-    """Standard input as bytes."""
-    return sys.stdin.buffer

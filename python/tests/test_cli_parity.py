@@ -172,3 +172,92 @@ def test_usage_errors_say_the_same(tmp_path, args):
     # The second line names each command's own --help.
     assert python_run.stderr.decode().splitlines()[0] == node_run.stderr.decode().splitlines()[0]
     assert not any(tmp_path.iterdir()), "a usage error wrote a file"
+
+
+# Standard input: the same stream given to both commands (`analyze -`), every line and error byte for byte.
+def run_both_stdin(args, data: bytes, cwd):
+    node = require_node_cli()
+    node_run = subprocess.run([node, NODE_CLI, *args], input=data, capture_output=True, cwd=cwd, timeout=120, check=False)
+    python_run = subprocess.run(
+        [sys.executable, "-m", "lipsync_live", *args], input=data, capture_output=True, cwd=cwd, timeout=120, check=False,
+        env={**os.environ, "PYTHONPATH": str(PYTHON_DIR)},
+    )  # fmt: skip
+    return node_run, python_run
+
+
+def _placeholder(wav: bytes, size: int) -> bytes:
+    """The WAV with the RIFF and data sizes a writer that cannot seek leaves (ffmpeg -1, sox 0x7ffff000, 0)."""
+    data = bytearray(wav)
+    at = data.find(b"data") + 4
+    data[at : at + 4] = size.to_bytes(4, "little")
+    data[4:8] = (0xFFFFFFFF).to_bytes(4, "little")
+    return bytes(data)
+
+
+def _stdin_cases():
+    speech = (FIXTURES_DIR / "speech-22050.wav").read_bytes()
+    samples = speech_like(24000, 1.1, seed=7)
+    pcm16 = np.clip(np.round(samples * 32767), -32768, 32767).astype("<i2").tobytes()
+    stereo = np.stack([samples, 0.3 * np.roll(samples, 50)], axis=-1).astype("<f4").tobytes()
+    return {
+        "wav jsonl": (["-f", "jsonl"], speech),
+        "wav jsonl causal paper": (["-f", "jsonl", "--causal", "--preset", "paper"], speech),
+        "wav jsonl vrm": (["-f", "jsonl", "--rig", "vrm", "--frame-rate", "30"], speech),
+        "wav json": (["-f", "json"], speech),
+        "wav three-clip": (["-f", "three-clip", "--rig", "arkit"], speech),
+        "wav ffmpeg placeholder": (["-f", "jsonl"], _placeholder(speech, 0xFFFFFFFF)),
+        "wav sox placeholder": (["-f", "csv"], _placeholder(speech, 0x7FFFF000)),
+        "wav zero placeholder": (["-f", "jsonl", "--rig", "oculus"], _placeholder(speech, 0)),
+        "raw s16le 24k": (["--raw", "s16le", "--sample-rate", "24000", "-f", "jsonl"], pcm16),
+        "raw f32le stereo": (["--raw", "f32le", "--sample-rate", "24000", "--channels", "2", "-f", "jsonl", "--rig", "arkit"], stereo),
+        "raw s16le rhubarb": (["--raw", "s16le", "--sample-rate", "24000", "-f", "rhubarb-json"], pcm16),
+        # Errors: the same message, exit code and (whole) lines already streamed.
+        "truncated raw": (["--raw", "s16le", "--sample-rate", "24000", "-f", "jsonl"], pcm16[:20001]),
+        "truncated wav": (["-f", "jsonl"], speech[:30000]),
+        "truncated placeholder wav": (["-f", "jsonl"], _placeholder(speech, 0xFFFFFFFF)[:10001]),
+        "not a wav": (["-f", "jsonl"], b"ID3\x04 not audio"),
+        "empty": (["--raw", "f32le", "--sample-rate", "16000"], b""),
+        "nan": (["--raw", "f32le", "--sample-rate", "16000", "-f", "jsonl"], np.array([0.1, np.nan, 0.2], dtype="<f4").tobytes()),
+        "header only": (["-f", "jsonl"], speech[:44]),
+        "wrong raw": (["--raw", "s24le", "--sample-rate", "16000"], pcm16),
+        "raw without rate": (["--raw", "s16le"], pcm16),
+        "rate out of range": (["--raw", "s16le", "--sample-rate", "44100.5"], pcm16),
+        "bad channels": (["--raw", "s16le", "--sample-rate", "16000", "--channels", "two"], pcm16),
+        "rate without raw": (["--sample-rate", "16000"], speech),
+        "out-dir": (["--out-dir", "out"], speech),
+    }
+
+
+STDIN_CASES = _stdin_cases()
+
+
+@pytest.mark.parametrize("name", list(STDIN_CASES))
+def test_standard_input_is_byte_identical(tmp_path, name):
+    args, data = STDIN_CASES[name]
+    node_run, python_run = run_both_stdin(["analyze", "-", *args], data, tmp_path)
+    assert python_run.returncode == node_run.returncode, (python_run.stderr.decode(), node_run.stderr.decode())
+    assert python_run.stdout == node_run.stdout
+    node_lines = node_run.stderr.decode().splitlines()
+    python_lines = python_run.stderr.decode().splitlines()
+    if node_run.returncode == 2:
+        # The second line names each command's own --help.
+        assert python_lines[0] == node_lines[0]
+    else:
+        assert python_lines == node_lines
+    if node_run.returncode == 0:
+        assert node_run.stdout and not node_lines
+    else:
+        assert node_lines[0].startswith("lipsync-live: ") and "Traceback" not in python_run.stderr.decode()
+
+
+def test_standard_input_usage_beside_files(tmp_path):
+    (tmp_path / "a.wav").write_bytes((FIXTURES_DIR / "speech-22050.wav").read_bytes())
+    for args in (["analyze", "a.wav", "--raw", "s16le", "--sample-rate", "16000"], ["analyze", "-", "a.wav"]):
+        node_run, python_run = run_both(args, tmp_path)
+        assert node_run.returncode == python_run.returncode == 2
+        assert python_run.stderr.decode().splitlines()[0] == node_run.stderr.decode().splitlines()[0]
+
+
+def test_jsonl_files_are_byte_identical(inputs, tmp_path):
+    compare_folders(inputs, tmp_path, ["-f", "jsonl", "--rig", "vrm"])
+    compare_folders(inputs, tmp_path / "paper", ["-f", "jsonl", "--preset", "paper", "--frame-rate", "24"])
