@@ -14,6 +14,9 @@ APT_PACKAGES=(
   # an X server without a screen: Firefox has WebGL (three.js, the demo, the examples) only on a display
   xvfb
   python3-venv
+  # PortAudio for sounddevice, the Python twin's microphone (python/tests/test_microphone.py captures a PulseAudio
+  # null sink through ALSA's pulse device, which libasound2-plugins, a dependency of pulseaudio, provides)
+  libportaudio2
   # shared libraries that the bpy wheel (Blender as a Python module) links against
   libgl1 libsm6 libice6 libx11-6 libxext6 libxfixes3 libxi6 libxkbcommon0 libxrender1
 )
@@ -32,12 +35,13 @@ fi
 
 npm ci --no-audit --no-fund >&2
 
-# The Python twin's tests; bpy (about 300 MB) lets the Blender add-on be tested in real Blender. It exists
-# only for the Python version Blender ships with (3.11 for bpy 5.0), so it is skipped, with a note, elsewhere.
+# The Python twin's tests, with sounddevice for its microphone; bpy (about 300 MB) lets the Blender add-on be tested
+# in real Blender. It exists only for the Python version Blender ships with (3.11 for bpy 5.0), so it is skipped, with
+# a note, elsewhere.
 if [ ! -x python/.venv/bin/python ]; then
   python3 -m venv python/.venv
 fi
-python/.venv/bin/python -m pip install --quiet --disable-pip-version-check -e 'python[test]' >&2
+python/.venv/bin/python -m pip install --quiet --disable-pip-version-check -e 'python[test,mic]' >&2
 if ! python/.venv/bin/python -c 'import bpy' >/dev/null 2>&1; then
   python/.venv/bin/python -m pip install --quiet --disable-pip-version-check bpy >&2 \
     || echo "setup: bpy is not available for $(python/.venv/bin/python --version); the Blender tests will be skipped" >&2

@@ -7,6 +7,7 @@ import socket
 import subprocess
 import sys
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -32,6 +33,8 @@ class Receiver:
         self.socket.settimeout(0.2)
         self.port = self.socket.getsockname()[1]
         self.packets = []
+        #: time.monotonic() when each packet was received.
+        self.arrivals = []
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
@@ -39,7 +42,9 @@ class Receiver:
     def _run(self) -> None:
         while not self._stop.is_set():
             try:
-                self.packets.append(self.socket.recvfrom(65536)[0])
+                packet = self.socket.recvfrom(65536)[0]
+                self.arrivals.append(time.monotonic())
+                self.packets.append(packet)
             except socket.timeout:
                 continue
 
