@@ -57,6 +57,19 @@ def pulse_sink(rate: int) -> str:
     return f"{SINK}.monitor"
 
 
+def wait_for_capture(monitor: str, process: subprocess.Popen) -> None:
+    """Waits until a record stream is open on ``monitor`` (the command has opened the microphone)."""
+    sources = dict(line.split("\t")[1::-1][:2] for line in _run("pactl", "list", "short", "sources").stdout.splitlines())
+    index = sources[monitor]
+    for _ in range(300):
+        outputs = [line.split("\t") for line in _run("pactl", "list", "short", "source-outputs").stdout.splitlines()]
+        if any(len(fields) > 1 and fields[1] == index for fields in outputs):
+            return
+        assert process.poll() is None, "the command stopped before it opened the microphone"
+        time.sleep(0.1)
+    raise AssertionError(f"no record stream opened on {monitor} within 30 s")
+
+
 def shifted(samples: np.ndarray, offset: int, length: int) -> np.ndarray:
     """What a capture that starts ``offset`` samples into the file (before it, when negative) holds, padded with the
     null sink's silence to ``length`` samples."""
@@ -68,7 +81,6 @@ def test_live_osc_from_the_microphone_matches_the_file_analysis():
     samples, rate = read_wav(SPEECH)
     monitor = pulse_sink(rate)
     receiver = Receiver()
-    arrivals = []
     command = [sys.executable, "-m", "lipsync_live", "live", "--osc", f"127.0.0.1:{receiver.port}", "--device", "pulse",
                "--sample-rate", str(rate)]  # fmt: skip
     env = {**os.environ, "PYTHONPATH": str(PYTHON_DIR), "PULSE_SOURCE": monitor}
@@ -76,7 +88,7 @@ def test_live_osc_from_the_microphone_matches_the_file_analysis():
     try:
         banner = live.stderr.readline().decode()
         assert banner.startswith("lipsync-live: sending OSC from the microphone"), banner
-        time.sleep(1.0)  # the stream opens after the banner; what the capture misses of the start is found below
+        wait_for_capture(monitor, live)
         played_at = time.monotonic()
         player = _run("paplay", f"--device={SINK}", "--volume=65536", str(SPEECH))
         assert player.returncode == 0, player.stderr
