@@ -273,7 +273,7 @@ describe('three-clip', () => {
 
 describe('exporter registry', () => {
   it('has every issue format, each with a distinct file suffix', () => {
-    expect(FORMAT_NAMES).toEqual(['csv', 'tsv', 'json', 'rhubarb-json', 'rhubarb-tsv', 'three-clip']);
+    expect(FORMAT_NAMES).toEqual(['csv', 'tsv', 'json', 'jsonl', 'rhubarb-json', 'rhubarb-tsv', 'three-clip']);
     expect(new Set(FORMAT_NAMES.map((name) => EXPORTERS[name].extension)).size).toBe(FORMAT_NAMES.length);
   });
 });
