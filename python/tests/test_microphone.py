@@ -125,7 +125,9 @@ def test_live_osc_from_the_microphone_matches_the_file_analysis():
     length = int(round(times[-1] * rate)) + 1
 
     def deviation(offset: int, frames: int) -> float:
-        expected = analyze_buffer(shifted(samples, offset, length), rate, causal=True)
+        # Only the audio those frames analysed: the search runs this some 900 times.
+        audio = shifted(samples, offset, int(round(times[frames - 1] * rate)) + 1)
+        expected = analyze_buffer(audio, rate, causal=True)
         return float(np.abs(weights[:frames] - expected.weights[:frames]).max())
 
     candidates = range(centre - int(2 * hop), centre + int(2 * hop) + 1)
