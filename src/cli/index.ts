@@ -1,7 +1,8 @@
 /**
  * The Node side of the offline bake, for programs that want what the `lipsync` command does without
  * spawning it: decode a file (WAV streamed, MP3/Ogg Vorbis/Opus/FLAC through WebAssembly decoders),
- * analyse it into a track, and write it atomically in any format.
+ * analyse it into a track, and write it atomically in any format; or analyse audio that arrives as a byte stream
+ * (`analyzeStream`: a WAV stream or raw PCM, each output frame handed over as soon as it is decided).
  *
  * @example
  * ```ts
@@ -14,7 +15,16 @@
  *
  * @packageDocumentation
  */
-export { analyzeFile, type AnalyzeSettings, type AnalyzedFile } from './analyze.js';
+export {
+  analyzeFile,
+  analyzeStream,
+  RAW_ENCODINGS,
+  STDIN_SOURCE,
+  type AnalyzeSettings,
+  type AnalyzedFile,
+  type RawEncoding,
+  type RawPcmLayout,
+} from './analyze.js';
 export {
   decodeFile,
   sniffFormat,
@@ -37,13 +47,24 @@ export {
   type WavEncoding,
   type SampleSink,
 } from './wav-parser.js';
-export { runJob, writeAtomically, describeWriteError, type Job, type JobResult, type JobSettings } from './job.js';
+export {
+  runJob,
+  writeTrack,
+  writeAtomically,
+  describeWriteError,
+  type Job,
+  type JobResult,
+  type JobSettings,
+} from './job.js';
+export { runStdin, STDIN_NAME } from './stdin.js';
 export {
   parseCommandLine,
   helpText,
   UsageError,
   DEFAULT_FRAME_RATE,
   MAX_FRAME_RATE,
+  MAX_CHANNELS,
+  STDIN_INPUT,
   type Command,
   type AnalyzeCommand,
 } from './args.js';
