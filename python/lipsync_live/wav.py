@@ -212,7 +212,8 @@ class WavReader:
         while True:
             header = self._read(8)
             if len(header) == 0:
-                raise WavFormatError("WAV has no data chunk" if self.format else "WAV has no fmt chunk and no data chunk")
+                missing = "data" if self.format else "fmt"
+                raise WavFormatError(f"truncated WAV: the file ends before the {missing} chunk ({self.bytes_read} bytes)")
             if len(header) < 8:
                 raise WavFormatError("truncated WAV: the file ends inside a chunk header")
             chunk_id = _four_cc(header[0:4])

@@ -127,6 +127,7 @@ BAD_INPUTS = {
     "huge-chunk.wav": wav_bytes(np.zeros(10), 16000)[:40] + b"\xff\xff\xff\xff" + b"\0" * 20,
     "alaw.wav": wav_bytes(np.zeros(10), 16000)[:20] + b"\x06\x00" + wav_bytes(np.zeros(10), 16000)[22:],
     "nan.wav": wav_bytes(np.array([0.1, np.nan, 0.2] * 100), 16000, "float32"),
+    "no-data.wav": wav_bytes(np.zeros(10), 16000)[:36],
 }
 
 
@@ -219,6 +220,8 @@ def _stdin_cases():
         "empty": (["--raw", "f32le", "--sample-rate", "16000"], b""),
         "nan": (["--raw", "f32le", "--sample-rate", "16000", "-f", "jsonl"], np.array([0.1, np.nan, 0.2], dtype="<f4").tobytes()),
         "header only": (["-f", "jsonl"], speech[:44]),
+        "no data chunk": (["-f", "jsonl"], speech[:36]),
+        "no fmt chunk": (["-f", "jsonl"], speech[:12]),
         "wrong raw": (["--raw", "s24le", "--sample-rate", "16000"], pcm16),
         "raw without rate": (["--raw", "s16le"], pcm16),
         "rate out of range": (["--raw", "s16le", "--sample-rate", "44100.5"], pcm16),
