@@ -11,6 +11,10 @@
  *                  default (offline), paper and the volume baseline)
  *   --zero-phase   also score `default (zero-phase)`, a forward-backward alternative to the offline shift
  *   --plot ID      item drawn in the SVG (default: the first item)
+ *   --rhubarb PATH also run this Rhubarb Lip Sync binary over every original item, with its phonetic recogniser and,
+ *                  on English items, PocketSphinx, and score its mouth cues (eval/lib/rhubarb.ts); without it the
+ *                  Rhubarb row says it is not re-measured
+ *   --rhubarb-cache DIR  where Rhubarb's outputs are kept between runs (default eval/.rhubarb-cache, gitignored)
  *   --write-thresholds  only measure every preset on the committed corpus and rewrite
  *                  eval/baseline-thresholds.json (the regression floor of the tests)
  */
@@ -34,6 +38,16 @@ import { mouthPlotSvg, type PlotSeries } from './lib/plot.js';
 import { gridLength, gridTargets, holdOnGrid, type PooledScore } from './lib/score.js';
 import { WAWA_VISEME_WEIGHTS } from './lib/systems.js';
 import { runWawa } from './lib/wawa.js';
+import {
+  checkRhubarb,
+  QUOTED_RHUBARB,
+  RHUBARB_EXTENDED_SHAPES,
+  RHUBARB_MIN_RATE_HZ,
+  RHUBARB_RECOGNISERS,
+  RHUBARB_SHAPE_CLASS,
+  RHUBARB_SHAPE_VOWEL,
+  rhubarbResults,
+} from './lib/rhubarb.js';
 import { buildThresholdsFile, COMMITTED_CORPORA } from './lib/regression.js';
 
 const EVAL_DIR = fileURLToPath(new URL('.', import.meta.url));
@@ -46,7 +60,21 @@ interface Args {
   plot: string | null;
   writeThresholds: boolean;
   zeroPhase: boolean;
+  rhubarb: string | null;
+  rhubarbCache: string;
 }
+
+const USAGE = `usage: npm run eval -- [--corpus DIR] [--out DIR] [--no-wawa] [--variants LIST] [--plot ID] [--zero-phase]
+                      [--rhubarb PATH] [--rhubarb-cache DIR] | --write-thresholds
+  --corpus DIR         corpus folder (default eval/corpus)
+  --out DIR            results folder (default eval/results)
+  --no-wawa            skip wawa-lipsync in Chromium (it plays every file in real time)
+  --variants LIST      comma-separated, default all: ${VARIANT_NAMES.join(',')}
+  --plot ID            item drawn in the SVG (default: the first)
+  --zero-phase         also score default (zero-phase)
+  --rhubarb PATH       also score this Rhubarb Lip Sync binary (phonetic; PocketSphinx on English items)
+  --rhubarb-cache DIR  Rhubarb's cached outputs (default eval/.rhubarb-cache)
+  --write-thresholds   rewrite the regression floors from the committed corpora`;
 
 function parseArgs(argv: string[]): Args {
   const args: Args = {
@@ -57,6 +85,8 @@ function parseArgs(argv: string[]): Args {
     plot: null,
     writeThresholds: false,
     zeroPhase: false,
+    rhubarb: null,
+    rhubarbCache: join(EVAL_DIR, '.rhubarb-cache'),
   };
   for (let i = 0; i < argv.length; i++) {
     const flag = argv[i] as string;
@@ -71,7 +101,12 @@ function parseArgs(argv: string[]): Args {
     else if (flag === '--write-thresholds') args.writeThresholds = true;
     else if (flag === '--zero-phase') args.zeroPhase = true;
     else if (flag === '--plot') args.plot = value();
-    else if (flag === '--variants') {
+    else if (flag === '--rhubarb') args.rhubarb = resolve(value());
+    else if (flag === '--rhubarb-cache') args.rhubarbCache = resolve(value());
+    else if (flag === '--help' || flag === '-h') {
+      process.stdout.write(`${USAGE}\n`);
+      process.exit(0);
+    } else if (flag === '--variants') {
       const names = value().split(',');
       for (const name of names) {
         if (!(VARIANT_NAMES as readonly string[]).includes(name)) {
@@ -81,7 +116,7 @@ function parseArgs(argv: string[]): Args {
       args.variants = names as VariantName[];
     } else
       throw new EvalError(
-        `unknown option "${flag}" (known: --corpus DIR, --out DIR, --no-wawa, --variants LIST, --plot ID, --zero-phase, --write-thresholds)`,
+        `unknown option "${flag}" (known: --corpus DIR, --out DIR, --no-wawa, --variants LIST, --plot ID, --zero-phase, --rhubarb PATH, --rhubarb-cache DIR, --write-thresholds, --help)`,
       );
   }
   if (!args.variants.includes('orig')) args.variants.unshift('orig');
@@ -106,6 +141,15 @@ function mainTable(
     );
   }
   return lines.join('\n');
+}
+
+/** Rows of the main table for Rhubarb when no binary is given: the quoted figures, marked, or dashes. */
+function rhubarbNotMeasuredRows(corpusName: string): string[] {
+  const quoted = QUOTED_RHUBARB[corpusName];
+  if (!quoted) return ['| Rhubarb (not re-measured: run with --rhubarb PATH) | – | – | – | – | – | – | – | – |'];
+  return [
+    `| ${quoted.system} | ${fixed(quoted.openR)} | – | ${lag(quoted.lagMs)} | ${fixed(quoted.roundAuc)} | ${fixed(quoted.closure)} | ${fixed(quoted.rest)} | ${fixed(quoted.jitter)} | – |`,
+  ];
 }
 
 function groupTable(results: readonly SystemResult[], groups: readonly string[]): string {
@@ -160,6 +204,8 @@ async function main(): Promise<void> {
   const started = Date.now();
   const args = parseArgs(process.argv.slice(2));
   const log = (line: string) => process.stderr.write(`eval: ${line}\n`);
+  // Checked before anything slow runs: a wrong path fails at once.
+  const rhubarb = args.rhubarb === null ? null : checkRhubarb(args.rhubarb);
   const visemes = readVisemeTable(join(EVAL_DIR, 'visemes.json'));
   if (args.writeThresholds) {
     // The synthetic committed corpus and the committed recorded-speech sample (which carries its own viseme table).
@@ -203,6 +249,10 @@ async function main(): Promise<void> {
     );
   }
   const orig = byVariant.get('orig') as SystemResult[];
+  if (rhubarb) {
+    orig.push(...rhubarbResults(rhubarb, origItems, visemes.targets, args.rhubarbCache, log));
+    log(`Rhubarb ${rhubarb.version} done (${((Date.now() - started) / 1000).toFixed(1)} s)`);
+  }
 
   const presetResults = orig.filter((r) => (PRESET_NAMES as readonly string[]).includes(r.system));
   const bestPreset = presetResults.reduce((best, r) => (r.pooled.openR > best.pooled.openR ? r : best));
@@ -262,6 +312,18 @@ async function main(): Promise<void> {
     gammaGrid: GAMMA_GRID,
     variants: Object.fromEntries(args.variants.map((v) => [v, VARIANT_DOC[v]])),
     wawa: args.wawa ? { contextRate: wawaContextRate, visemeWeights: WAWA_VISEME_WEIGHTS } : null,
+    rhubarb: rhubarb
+      ? {
+          measured: true,
+          version: rhubarb.version,
+          binary: basename(rhubarb.path),
+          recognisers: RHUBARB_RECOGNISERS,
+          extendedShapes: RHUBARB_EXTENDED_SHAPES,
+          minRateHz: RHUBARB_MIN_RATE_HZ,
+          shapeClasses: RHUBARB_SHAPE_CLASS,
+          shapeVowels: RHUBARB_SHAPE_VOWEL,
+        }
+      : { measured: false, quoted: QUOTED_RHUBARB[name] ?? null },
     bestPreset: bestPreset.system,
     plot: { item: plotItem.id, file: svgName },
     results: Object.fromEntries([...byVariant].map(([variant, results]) => [variant, results.map(forJson)])),
@@ -276,6 +338,7 @@ async function main(): Promise<void> {
     `## ${name}: ${origItems.length} items, ${origItems.reduce((s, i) => s + i.duration, 0).toFixed(1)} s (pooled, original files)`,
     '',
     mainTable(orig),
+    ...(rhubarb ? [] : rhubarbNotMeasuredRows(name)),
     '',
   );
   const best = orig.find((r) => r.gammaPerVoice);

@@ -63,6 +63,8 @@ export interface Track {
   readonly lipsClosed: ArrayLike<number>;
   /** Mouth-open weight per frame. */
   readonly mouthOpen: ArrayLike<number>;
+  /** Five vowel channels a i u e o, each in [0, 1] (issue 14's vowel-identity score); absent when the system has none. */
+  readonly vowels?: Readonly<Record<'a' | 'i' | 'u' | 'e' | 'o', Float64Array>>;
 }
 
 /** Grid step in s (100 Hz). */
