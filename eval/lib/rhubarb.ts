@@ -36,8 +36,9 @@ export const RHUBARB_EXTENDED_SHAPES = 'GHX';
 /**
  * The corpus viseme class each Rhubarb shape stands for: the class of the phones Rhubarb's documentation names the
  * shape after, which are also the phones its animation rules (src/animation/animationRules.cpp, 1.14.0) give that
- * shape alone. The inverse of the project's own Rhubarb exporter (src/core/formats/rhubarb.ts, weights → shapes), and
- * the same rule as WAWA_VISEME_WEIGHTS in systems.ts.
+ * shape alone: the same rule as WAWA_VISEME_WEIGHTS in systems.ts. The project's own Rhubarb exporter
+ * (src/core/formats/rhubarb.ts) goes the other way, weights → shapes, and is no exact inverse of this table (it draws
+ * A only for a short rest inside speech, B where lipsClosed dominates); eval/README.md compares the two.
  */
 export const RHUBARB_SHAPE_CLASS: Readonly<Record<MouthShape, VisemeClass>> = {
   A: 'closed', // closed mouth: P B M
