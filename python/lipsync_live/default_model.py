@@ -87,6 +87,9 @@ class DefaultModel:
         self.fricative_floor = 0.0
         self.peak = 0.0
         self.open_peak = 0.0
+        self.voice_peak = 0.0
+        #: Voicing has been heard since the gate last dropped below ``voicedOnsetGate`` (a pause).
+        self.voiced_onset = False
         self.last_gate = 0.0
         self.frames_seen = 0
         self.saw_digital_silence = False
@@ -141,6 +144,7 @@ class DefaultModel:
         self.round_reference = float(DEFAULT_MODEL_TUNING["roundReferenceDb"])
         self.frames_seen = 0
         self.saw_digital_silence = False
+        self.voiced_onset = False
         self.smooth_open = self.smooth_kiss = self.smooth_closed = 0.0
 
     def power_spectra(self, blocks: np.ndarray) -> np.ndarray:
@@ -197,6 +201,7 @@ class DefaultModel:
             if has_signal and not self.primed:
                 self.peak = _js_max(speech_db, t["initialPeakDb"] + self.trim_db)
                 self.open_peak = self.peak - (speech_db - open_db)
+                self.voice_peak = self.peak - (speech_db - low_db)
                 # Audio that starts in digital silence (a file, a TTS voice) begins with speech, not with the
                 # room's noise: its floors start where the relative gate starts, below the peak.
                 below = self.peak - t["relativeGateDb"] - speech_db if self.saw_digital_silence else 0
@@ -214,11 +219,22 @@ class DefaultModel:
                 below_peak = _clamp01((speech_db - self.peak + t["relativeGateDb"]) / t["relativeGateSpanDb"])
                 gate = _js_min(over_floor, below_peak)
                 self.open_peak = _js_max(open_db, self.open_peak - t["peakDecayDbPerS"] * dt * gate)
+                self.voice_peak = _js_max(low_db, self.voice_peak - t["peakDecayDbPerS"] * dt * gate)
             self.last_gate = gate
 
             jaw_weight = t["f1Floor"] + (1 - t["f1Floor"]) * _clamp01((f1_balance - t["f1StartDb"]) / t["f1SpanDb"])
             open_level = _clamp01((open_db - self.open_peak + t["openRangeDb"]) / t["openRangeDb"])
-            open_target = open_level * gate * jaw_weight
+            # A voiceless onset (a word-initial /s/, a breath) has its noise in the jaw band but almost nothing at
+            # 0.3-0.9 kHz: after a pause the mouth waits for voicing; voiceless consonants inside words keep their jaw.
+            if gate < t["voicedOnsetGate"]:
+                self.voiced_onset = False
+            voiced_level = (
+                _clamp01((low_db - self.voice_peak + t["voicedRangeDb"]) / t["voicedSpanDb"]) if t["voicedRangeDb"] > 0 else 1
+            )
+            if voiced_level >= 1:
+                self.voiced_onset = True
+            voiced = 1 if self.voiced_onset else voiced_level
+            open_target = open_level * gate * jaw_weight * voiced
 
             # Rounding lowers F2 and F3: energy leaves 2.4-3 kHz while the F1 region keeps it. The voice's (and the
             # microphone's) spectral tilt shifts the balance of every vowel alike: the running reference takes it away.

@@ -34,7 +34,8 @@ function nextPowerOfTwo(value: number): number {
  *   decays slowly, so any input level maps to the same mouth range (δ becomes a trim);
  * - a soft speech gate: open when the speech band is well above its floor and within 35 dB of the peak;
  * - mouthOpen = jaw-band level within 30 dB of its running peak × a first-formant weight (open vowels have
- *   a high F1) × the gate;
+ *   a high F1) × the gate × a voicing weight after a pause (0.3–0.9 kHz level within 30 dB of its running peak,
+ *   until it has been within 10 dB: a voiceless onset such as a word-initial /s/ does not open the jaw);
  * - kiss = the low-over-high rounding balance (rounding lowers F2 and F3) above a running reference (the
  *   median balance of the voice's vowel nuclei, which takes away spectral tilt) × the gate × a little jaw-band level;
  * - lipsClosed = fricative-over-jaw balance × the fricative band's own gate × the speech gate;
@@ -128,6 +129,8 @@ export class DefaultModel {
   private fricativeFloor = 0;
   private peak = 0;
   private openPeak = 0;
+  private voicePeak = 0;
+  private voicedOnset = false;
   private lastGate = 0;
   private framesSeen = 0;
   private sawDigitalSilence = false;
@@ -210,6 +213,7 @@ export class DefaultModel {
     this.roundReference = DEFAULT_MODEL_TUNING.roundReferenceDb;
     this.framesSeen = 0;
     this.sawDigitalSilence = false;
+    this.voicedOnset = false;
     this.smoothOpen = this.smoothKiss = this.smoothClosed = 0;
   }
 
@@ -255,6 +259,7 @@ export class DefaultModel {
     if (hasSignal && !this.primed) {
       this.peak = Math.max(speechDb, t.initialPeakDb + this.trimDb);
       this.openPeak = this.peak - (speechDb - openDb);
+      this.voicePeak = this.peak - (speechDb - lowDb);
       // A live input starts with its own noise, which is the floor. Audio that starts in digital silence
       // (a file, a TTS voice) begins with speech instead: its floor is put where the relative gate starts, below the peak.
       const below = this.sawDigitalSilence ? this.peak - t.relativeGateDb - speechDb : 0;
@@ -273,12 +278,20 @@ export class DefaultModel {
       const belowPeak = clamp01((speechDb - this.peak + t.relativeGateDb) / t.relativeGateSpanDb);
       gate = Math.min(overFloor, belowPeak);
       this.openPeak = Math.max(openDb, this.openPeak - t.peakDecayDbPerS * dt * gate);
+      this.voicePeak = Math.max(lowDb, this.voicePeak - t.peakDecayDbPerS * dt * gate);
     }
     this.lastGate = gate;
 
     const jawWeight = t.f1Floor + (1 - t.f1Floor) * clamp01((f1Balance - t.f1StartDb) / t.f1SpanDb);
     const openLevel = clamp01((openDb - this.openPeak + t.openRangeDb) / t.openRangeDb);
-    const openTarget = openLevel * gate * jawWeight;
+    // A voiceless onset (the /s/ of "saved", a breath) has its noise in the jaw band but almost nothing at
+    // 0.3–0.9 kHz: the mouth waits for voicing before it opens after a pause. Once voiced, it stays free until
+    // the gate closes again, so the voiceless consonants inside words keep their jaw.
+    if (gate < t.voicedOnsetGate) this.voicedOnset = false;
+    const voicedLevel = t.voicedRangeDb > 0 ? clamp01((lowDb - this.voicePeak + t.voicedRangeDb) / t.voicedSpanDb) : 1;
+    if (voicedLevel >= 1) this.voicedOnset = true;
+    const voiced = this.voicedOnset ? 1 : voicedLevel;
+    const openTarget = openLevel * gate * jawWeight * voiced;
 
     // Rounding lowers F2 and F3: energy leaves 2.4–3 kHz while the F1 region (0.3–0.9 kHz) keeps it. The
     // balance is a level ratio, so it needs no calibration of the level; the voice's (and microphone's)

@@ -74,6 +74,19 @@ export const DEFAULT_MODEL_TABLE = {
    * the jaw-band level (0–1 over the open range) times this gain, clamped to 1; 0 switches the factor off.
    */
   kissLevelGain: 4,
+  /**
+   * After a pause the mouth opens only with voicing: mouthOpen is scaled by the level of the low band
+   * (`lowBand`, voicing and F1) relative to its running peak, from 0 this far below it, in dB; 0 switches the rule off.
+   * A voiceless onset (a word-initial /s/, a breath) has its noise in the jaw band but hardly any energy there.
+   */
+  voicedRangeDb: 30,
+  /**
+   * Span of that low-band level from weight 0 to 1, in dB; once it reaches 1 the weight stays 1 until the
+   * gate drops below `voicedOnsetGate`, so voiceless consonants inside words keep their jaw.
+   */
+  voicedSpanDb: 20,
+  /** Speech gate (0–1) below which the voicing rule applies again (a pause). */
+  voicedOnsetGate: 0.9,
   /** Attack time constant as a fraction of the release time constant. */
   attackRatio: 0.5,
   /** With γ automatic, frames whose speech gate is at least this open feed the estimate (0–1). */
