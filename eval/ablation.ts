@@ -26,6 +26,10 @@ const ABLATIONS: readonly {
   { name: 'no first-formant weight', overrides: { f1Floor: 1 } },
   { name: 'no relative gate (peak assumption, 35 dB rule)', overrides: { initialPeakDb: -200, relativeGateDb: 200 } },
   { name: 'no noise-floor gate', overrides: { gateLowDb: -200, gateHighDb: -190 } },
+  {
+    name: 'no voicing rule after a pause (mouth opens on a voiceless onset)',
+    overrides: { voicedLevelStartDb: -200, voicedBalanceStartDb: -200 },
+  },
   { name: 'kiss without the jaw-band level factor', overrides: { kissLevelGain: 0 } },
   { name: 'kiss without the running rounding reference (fixed at 20 dB)', overrides: { roundAdaptDbPerS: 0 } },
   { name: '32 ms window instead of 16 ms', overrides: { windowMs: 32 } },

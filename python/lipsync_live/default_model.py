@@ -224,12 +224,14 @@ class DefaultModel:
 
             jaw_weight = t["f1Floor"] + (1 - t["f1Floor"]) * _clamp01((f1_balance - t["f1StartDb"]) / t["f1SpanDb"])
             open_level = _clamp01((open_db - self.open_peak + t["openRangeDb"]) / t["openRangeDb"])
-            # A voiceless onset (a word-initial /s/, a breath) has its noise in the jaw band but almost nothing at
-            # 0.3-0.9 kHz: after a pause the mouth waits for voicing; voiceless consonants inside words keep their jaw.
+            # A voiceless onset (a word-initial /s/, a breath) has its noise in the jaw band but little at 0.3-0.9 kHz:
+            # after a pause the mouth waits for that band to be near its running peak and a fair share of the speech
+            # band; once it was, voiceless consonants inside words keep their jaw until the gate closes again.
             if gate < t["voicedOnsetGate"]:
                 self.voiced_onset = False
-            voiced_level = (
-                _clamp01((low_db - self.voice_peak + t["voicedRangeDb"]) / t["voicedSpanDb"]) if t["voicedRangeDb"] > 0 else 1
+            voiced_level = _js_min(
+                _clamp01((low_db - self.voice_peak - t["voicedLevelStartDb"]) / t["voicedLevelSpanDb"]),
+                _clamp01((low_db - speech_db - t["voicedBalanceStartDb"]) / t["voicedBalanceSpanDb"]),
             )
             if voiced_level >= 1:
                 self.voiced_onset = True

@@ -34,8 +34,9 @@ function nextPowerOfTwo(value: number): number {
  *   decays slowly, so any input level maps to the same mouth range (δ becomes a trim);
  * - a soft speech gate: open when the speech band is well above its floor and within 35 dB of the peak;
  * - mouthOpen = jaw-band level within 30 dB of its running peak × a first-formant weight (open vowels have
- *   a high F1) × the gate × a voicing weight after a pause (0.3–0.9 kHz level within 30 dB of its running peak,
- *   until it has been within 10 dB: a voiceless onset such as a word-initial /s/ does not open the jaw);
+ *   a high F1) × the gate × a voicing weight after a pause (the 0.3–0.9 kHz band near its running peak and
+ *   not far below the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not
+ *   open the jaw);
  * - kiss = the low-over-high rounding balance (rounding lowers F2 and F3) above a running reference (the
  *   median balance of the voice's vowel nuclei, which takes away spectral tilt) × the gate × a little jaw-band level;
  * - lipsClosed = fricative-over-jaw balance × the fricative band's own gate × the speech gate;
@@ -284,11 +285,15 @@ export class DefaultModel {
 
     const jawWeight = t.f1Floor + (1 - t.f1Floor) * clamp01((f1Balance - t.f1StartDb) / t.f1SpanDb);
     const openLevel = clamp01((openDb - this.openPeak + t.openRangeDb) / t.openRangeDb);
-    // A voiceless onset (the /s/ of "saved", a breath) has its noise in the jaw band but almost nothing at
-    // 0.3–0.9 kHz: the mouth waits for voicing before it opens after a pause. Once voiced, it stays free until
-    // the gate closes again, so the voiceless consonants inside words keep their jaw.
+    // A voiceless onset (the /s/ of "saved", a breath) has its noise in the jaw band but little at 0.3–0.9 kHz
+    // (voicing and F1): after a pause the mouth waits for that band to be both near its running peak and a fair
+    // share of the speech band. Once it was, the weight stays 1 until the gate closes again, so the voiceless
+    // consonants inside words keep their jaw.
     if (gate < t.voicedOnsetGate) this.voicedOnset = false;
-    const voicedLevel = t.voicedRangeDb > 0 ? clamp01((lowDb - this.voicePeak + t.voicedRangeDb) / t.voicedSpanDb) : 1;
+    const voicedLevel = Math.min(
+      clamp01((lowDb - this.voicePeak - t.voicedLevelStartDb) / t.voicedLevelSpanDb),
+      clamp01((lowDb - speechDb - t.voicedBalanceStartDb) / t.voicedBalanceSpanDb),
+    );
     if (voicedLevel >= 1) this.voicedOnset = true;
     const voiced = this.voicedOnset ? 1 : voicedLevel;
     const openTarget = openLevel * gate * jawWeight * voiced;

@@ -75,17 +75,24 @@ export const DEFAULT_MODEL_TABLE = {
    */
   kissLevelGain: 4,
   /**
-   * After a pause the mouth opens only with voicing: mouthOpen is scaled by the level of the low band
-   * (`lowBand`, voicing and F1) relative to its running peak, from 0 this far below it, in dB; 0 switches the rule off.
-   * A voiceless onset (a word-initial /s/, a breath) has its noise in the jaw band but hardly any energy there.
+   * After a pause the mouth opens only with voicing. A voiceless onset (a word-initial /s/, a breath)
+   * has its noise in the jaw band but little in the low band (`lowBand`: voicing and F1), so mouthOpen is scaled by a
+   * voicing weight: the smaller of two ramps. This one: the low band relative to its running peak, from weight 0 here, in dB.
    */
-  voicedRangeDb: 30,
+  voicedLevelStartDb: -30,
+  /** Span of that level from weight 0 to 1, in dB. */
+  voicedLevelSpanDb: 20,
   /**
-   * Span of that low-band level from weight 0 to 1, in dB; once it reaches 1 the weight stays 1 until the
-   * gate drops below `voicedOnsetGate`, so voiceless consonants inside words keep their jaw.
+   * The other ramp: the low band over the speech band (`speechBand`), from weight 0 here, in dB; level-free,
+   * so it holds on the first sound of a file too, before the running peak has seen a vowel.
    */
-  voicedSpanDb: 20,
-  /** Speech gate (0–1) below which the voicing rule applies again (a pause). */
+  voicedBalanceStartDb: -15,
+  /** Span of that balance from weight 0 to 1, in dB. */
+  voicedBalanceSpanDb: 10,
+  /**
+   * Once the voicing weight has reached 1 it stays 1 (voiceless consonants inside words keep their jaw) until
+   * the speech gate (0–1) drops below this: a pause.
+   */
   voicedOnsetGate: 0.9,
   /** Attack time constant as a fraction of the release time constant. */
   attackRatio: 0.5,
