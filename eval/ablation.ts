@@ -30,6 +30,7 @@ const ABLATIONS: readonly {
     name: 'no voicing rule after a pause (mouth opens on a voiceless onset)',
     overrides: { voicedLevelStartDb: -200, voicedBalanceStartDb: -200 },
   },
+  { name: 'kiss without the low-F1 weight', overrides: { kissF1StartDb: 200 } },
   { name: 'kiss without the jaw-band level factor', overrides: { kissLevelGain: 0 } },
   { name: 'kiss without the running rounding reference (fixed at 20 dB)', overrides: { roundAdaptDbPerS: 0 } },
   { name: '32 ms window instead of 16 ms', overrides: { windowMs: 32 } },

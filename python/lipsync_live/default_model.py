@@ -242,8 +242,13 @@ class DefaultModel:
             # microphone's) spectral tilt shifts the balance of every vowel alike: the running reference takes it away.
             rounding = low_db - high_db
             voiced_vowel = _clamp01(open_level * t["kissLevelGain"]) if t["kissLevelGain"] > 0 else 1
+            # An open back vowel (/a/ of "hot") balances like a rounded one; its high F1 tells it apart.
+            low_f1 = 1 - _clamp01((f1_balance - t["kissF1StartDb"]) / t["kissF1SpanDb"])
             kiss_target = (
-                _clamp01((rounding - self.round_reference - t["roundStartDb"]) / t["roundSpanDb"]) * gate * voiced_vowel
+                _clamp01((rounding - self.round_reference - t["roundStartDb"]) / t["roundSpanDb"])
+                * gate
+                * voiced_vowel
+                * low_f1
             )
             vowel_nucleus = gate >= t["vowelGate"] and open_level >= t["vowelLevel"]
             # The reference walks towards the median balance of the voice's vowel nuclei (most of them unrounded).

@@ -38,7 +38,8 @@ function nextPowerOfTwo(value: number): number {
  *   not far below the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not
  *   open the jaw);
  * - kiss = the low-over-high rounding balance (rounding lowers F2 and F3) above a running reference (the
- *   median balance of the voice's vowel nuclei, which takes away spectral tilt) × the gate × a little jaw-band level;
+ *   median balance of the voice's vowel nuclei, which takes away spectral tilt) × the gate × a little jaw-band level
+ *   × a low-F1 weight (an open vowel's high F1 is no rounding);
  * - lipsClosed = fricative-over-jaw balance × the fricative band's own gate × the speech gate;
  * - attack/release smoothing with time constants in seconds, applied per hop of audio time, so any
  *   frame rate gives the same motion (τ keeps the paper's meaning at 60 frames/s).
@@ -303,7 +304,11 @@ export class DefaultModel {
     // spectral tilt shifts it for every vowel alike, which the running reference takes away.
     const rounding = lowDb - highDb;
     const voicedVowel = t.kissLevelGain > 0 ? clamp01(openLevel * t.kissLevelGain) : 1;
-    const kissTarget = clamp01((rounding - this.roundReference - t.roundStartDb) / t.roundSpanDb) * gate * voicedVowel;
+    // An open back vowel (/ɑ/ of "hot") has its F1 and F2 in the low band too, so it balances like a rounded one;
+    // its high F1 tells it apart (rounded vowels are close or mid: /u ʊ o ɔ/), so kiss fades as the F1 balance rises.
+    const lowF1 = 1 - clamp01((f1Balance - t.kissF1StartDb) / t.kissF1SpanDb);
+    const kissTarget =
+      clamp01((rounding - this.roundReference - t.roundStartDb) / t.roundSpanDb) * gate * voicedVowel * lowF1;
     const vowelNucleus = gate >= t.vowelGate && openLevel >= t.vowelLevel;
     // The reference walks towards the median balance of the voice's vowel nuclei (most of them unrounded).
     if (vowelNucleus) this.roundReference += (rounding > this.roundReference ? 1 : -1) * t.roundAdaptDbPerS * dt;

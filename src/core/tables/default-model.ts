@@ -65,6 +65,13 @@ export const DEFAULT_MODEL_TABLE = {
   roundStartDb: 0,
   /** Span of the rounding balance from kiss 0 to kiss 1, in dB. */
   roundSpanDb: 12,
+  /**
+   * F1 balance (`f1HighBand` over `f1LowBand`) where kiss starts fading, in dB. An open back vowel (/ɑ/) has its F1
+   * and F2 in the low rounding band and balances like a rounded vowel; its high F1 tells it apart.
+   */
+  kissF1StartDb: 5,
+  /** Span of the F1 balance over which kiss fades from full to 0, in dB. */
+  kissF1SpanDb: 10,
   /** Fricative balance (fricative band over open band) where lipsClosed starts, in dB. */
   fricativeStartDb: -10,
   /** Span of the fricative balance from lipsClosed 0 to 1, in dB. */
