@@ -34,8 +34,8 @@ function nextPowerOfTwo(value: number): number {
  *   decays slowly, so any input level maps to the same mouth range (δ becomes a trim);
  * - a soft speech gate: open when the speech band is well above its floor and within 35 dB of the peak;
  * - mouthOpen = jaw-band level within 30 dB of its running peak × a first-formant weight (open vowels have
- *   a high F1) × the gate × a voicing weight after a pause (the 0.3–0.9 kHz band near its running peak and
- *   not far below the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not
+ *   a high F1) × the gate × a voicing weight after a pause (the 0.3–0.9 kHz band within 15 dB of its running peak and
+ *   within 5 dB of the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not
  *   open the jaw);
  * - kiss = the low-over-high rounding balance (rounding lowers F2 and F3) above a running reference (the
  *   median balance of the voice's vowel nuclei, which takes away spectral tilt) × the gate × a little jaw-band level

@@ -86,7 +86,7 @@ export const DEFAULT_MODEL_TABLE = {
    * has its noise in the jaw band but little in the low band (`lowBand`: voicing and F1), so mouthOpen is scaled by a
    * voicing weight: the smaller of two ramps. This one: the low band relative to its running peak, from weight 0 here, in dB.
    */
-  voicedLevelStartDb: -30,
+  voicedLevelStartDb: -35,
   /** Span of that level from weight 0 to 1, in dB. */
   voicedLevelSpanDb: 20,
   /**
