@@ -34,9 +34,12 @@ function nextPowerOfTwo(value: number): number {
  *   decays slowly, so any input level maps to the same mouth range (δ becomes a trim);
  * - a soft speech gate: open when the speech band is well above its floor and within 35 dB of the peak;
  * - mouthOpen = jaw-band level within 30 dB of its running peak × a first-formant weight (open vowels have
- *   a high F1) × the gate;
+ *   a high F1) × the gate × a voicing weight after a pause (the 0.3–0.9 kHz band within 15 dB of its running peak and
+ *   within 5 dB of the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not
+ *   open the jaw);
  * - kiss = the low-over-high rounding balance (rounding lowers F2 and F3) above a running reference (the
- *   median balance of the voice's vowel nuclei, which takes away spectral tilt) × the gate × a little jaw-band level;
+ *   median balance of the voice's vowel nuclei, which takes away spectral tilt) × the gate × a little jaw-band level
+ *   × a low-F1 weight (an open vowel's high F1 is no rounding);
  * - lipsClosed = fricative-over-jaw balance × the fricative band's own gate × the speech gate;
  * - attack/release smoothing with time constants in seconds, applied per hop of audio time, so any
  *   frame rate gives the same motion (τ keeps the paper's meaning at 60 frames/s).
@@ -128,6 +131,8 @@ export class DefaultModel {
   private fricativeFloor = 0;
   private peak = 0;
   private openPeak = 0;
+  private voicePeak = 0;
+  private voicedOnset = false;
   private lastGate = 0;
   private framesSeen = 0;
   private sawDigitalSilence = false;
@@ -210,6 +215,7 @@ export class DefaultModel {
     this.roundReference = DEFAULT_MODEL_TUNING.roundReferenceDb;
     this.framesSeen = 0;
     this.sawDigitalSilence = false;
+    this.voicedOnset = false;
     this.smoothOpen = this.smoothKiss = this.smoothClosed = 0;
   }
 
@@ -255,6 +261,7 @@ export class DefaultModel {
     if (hasSignal && !this.primed) {
       this.peak = Math.max(speechDb, t.initialPeakDb + this.trimDb);
       this.openPeak = this.peak - (speechDb - openDb);
+      this.voicePeak = this.peak - (speechDb - lowDb);
       // A live input starts with its own noise, which is the floor. Audio that starts in digital silence
       // (a file, a TTS voice) begins with speech instead: its floor is put where the relative gate starts, below the peak.
       const below = this.sawDigitalSilence ? this.peak - t.relativeGateDb - speechDb : 0;
@@ -273,19 +280,35 @@ export class DefaultModel {
       const belowPeak = clamp01((speechDb - this.peak + t.relativeGateDb) / t.relativeGateSpanDb);
       gate = Math.min(overFloor, belowPeak);
       this.openPeak = Math.max(openDb, this.openPeak - t.peakDecayDbPerS * dt * gate);
+      this.voicePeak = Math.max(lowDb, this.voicePeak - t.peakDecayDbPerS * dt * gate);
     }
     this.lastGate = gate;
 
     const jawWeight = t.f1Floor + (1 - t.f1Floor) * clamp01((f1Balance - t.f1StartDb) / t.f1SpanDb);
     const openLevel = clamp01((openDb - this.openPeak + t.openRangeDb) / t.openRangeDb);
-    const openTarget = openLevel * gate * jawWeight;
+    // A voiceless onset (the /s/ of "saved", a breath) has its noise in the jaw band but little at 0.3–0.9 kHz
+    // (voicing and F1): after a pause the mouth waits for that band to be both near its running peak and a fair
+    // share of the speech band. Once it was, the weight stays 1 until the gate closes again, so the voiceless
+    // consonants inside words keep their jaw.
+    if (gate < t.voicedOnsetGate) this.voicedOnset = false;
+    const voicedLevel = Math.min(
+      clamp01((lowDb - this.voicePeak - t.voicedLevelStartDb) / t.voicedLevelSpanDb),
+      clamp01((lowDb - speechDb - t.voicedBalanceStartDb) / t.voicedBalanceSpanDb),
+    );
+    if (voicedLevel >= 1) this.voicedOnset = true;
+    const voiced = this.voicedOnset ? 1 : voicedLevel;
+    const openTarget = openLevel * gate * jawWeight * voiced;
 
     // Rounding lowers F2 and F3: energy leaves 2.4–3 kHz while the F1 region (0.3–0.9 kHz) keeps it. The
     // balance is a level ratio, so it needs no calibration of the level; the voice's (and microphone's)
     // spectral tilt shifts it for every vowel alike, which the running reference takes away.
     const rounding = lowDb - highDb;
     const voicedVowel = t.kissLevelGain > 0 ? clamp01(openLevel * t.kissLevelGain) : 1;
-    const kissTarget = clamp01((rounding - this.roundReference - t.roundStartDb) / t.roundSpanDb) * gate * voicedVowel;
+    // An open back vowel (/ɑ/ of "hot") has its F1 and F2 in the low band too, so it balances like a rounded one;
+    // its high F1 tells it apart (rounded vowels are close or mid: /u ʊ o ɔ/), so kiss fades as the F1 balance rises.
+    const lowF1 = 1 - clamp01((f1Balance - t.kissF1StartDb) / t.kissF1SpanDb);
+    const kissTarget =
+      clamp01((rounding - this.roundReference - t.roundStartDb) / t.roundSpanDb) * gate * voicedVowel * lowF1;
     const vowelNucleus = gate >= t.vowelGate && openLevel >= t.vowelLevel;
     // The reference walks towards the median balance of the voice's vowel nuclei (most of them unrounded).
     if (vowelNucleus) this.roundReference += (rounding > this.roundReference ? 1 : -1) * t.roundAdaptDbPerS * dt;

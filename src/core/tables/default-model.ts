@@ -65,6 +65,13 @@ export const DEFAULT_MODEL_TABLE = {
   roundStartDb: 0,
   /** Span of the rounding balance from kiss 0 to kiss 1, in dB. */
   roundSpanDb: 12,
+  /**
+   * F1 balance (`f1HighBand` over `f1LowBand`) where kiss starts fading, in dB. An open back vowel (/ɑ/) has its F1
+   * and F2 in the low rounding band and balances like a rounded vowel; its high F1 tells it apart.
+   */
+  kissF1StartDb: 5,
+  /** Span of the F1 balance over which kiss fades from full to 0, in dB. */
+  kissF1SpanDb: 10,
   /** Fricative balance (fricative band over open band) where lipsClosed starts, in dB. */
   fricativeStartDb: -10,
   /** Span of the fricative balance from lipsClosed 0 to 1, in dB. */
@@ -74,6 +81,26 @@ export const DEFAULT_MODEL_TABLE = {
    * the jaw-band level (0–1 over the open range) times this gain, clamped to 1; 0 switches the factor off.
    */
   kissLevelGain: 4,
+  /**
+   * After a pause the mouth opens only with voicing. A voiceless onset (a word-initial /s/, a breath)
+   * has its noise in the jaw band but little in the low band (`lowBand`: voicing and F1), so mouthOpen is scaled by a
+   * voicing weight: the smaller of two ramps. This one: the low band relative to its running peak, from weight 0 here, in dB.
+   */
+  voicedLevelStartDb: -35,
+  /** Span of that level from weight 0 to 1, in dB. */
+  voicedLevelSpanDb: 20,
+  /**
+   * The other ramp: the low band over the speech band (`speechBand`), from weight 0 here, in dB; level-free,
+   * so it holds on the first sound of a file too, before the running peak has seen a vowel.
+   */
+  voicedBalanceStartDb: -15,
+  /** Span of that balance from weight 0 to 1, in dB. */
+  voicedBalanceSpanDb: 10,
+  /**
+   * Once the voicing weight has reached 1 it stays 1 (voiceless consonants inside words keep their jaw) until
+   * the speech gate (0–1) drops below this: a pause.
+   */
+  voicedOnsetGate: 0.9,
   /** Attack time constant as a fraction of the release time constant. */
   attackRatio: 0.5,
   /** With γ automatic, frames whose speech gate is at least this open feed the estimate (0–1). */
