@@ -33,6 +33,13 @@ import {
 import { mouthPlotSvg, type PlotSeries } from './lib/plot.js';
 import { gridLength, gridTargets, holdOnGrid, type PooledScore } from './lib/score.js';
 import { WAWA_VISEME_WEIGHTS } from './lib/systems.js';
+import {
+  MIN_VOWEL_SEGMENT_S,
+  VOWEL_CLASSES,
+  VOWEL_PREDICTIONS,
+  VOWEL_SILENT_LIMIT,
+  type VowelScore,
+} from './lib/vowel-score.js';
 import { runWawa } from './lib/wawa.js';
 import { buildThresholdsFile, COMMITTED_CORPORA } from './lib/regression.js';
 
@@ -125,19 +132,50 @@ function groupTable(results: readonly SystemResult[], groups: readonly string[])
 
 function variantTable(byVariant: ReadonlyMap<VariantName, SystemResult[]>): string {
   const lines = [
-    '| variant | system | open_r | lag | round_auc | closure | rest | jitter | fricative_auc |',
-    '|---|---|---|---|---|---|---|---|---|',
+    '| variant | system | open_r | lag | round_auc | closure | rest | jitter | fricative_auc | vowel balanced |',
+    '|---|---|---|---|---|---|---|---|---|---|',
   ];
   const systems = (byVariant.get('orig') ?? []).map((r) => r.system);
+  const vowelBalanced = (r: SystemResult | undefined) => fixed(r?.vowels?.pooled.balancedAccuracy ?? null);
   for (const [variant, results] of byVariant) {
     if (variant === 'orig') continue;
     for (const system of systems) {
-      const p = results.find((r) => r.system === system)?.pooled;
-      if (!p) continue;
+      const result = results.find((r) => r.system === system);
+      if (!result) continue;
+      const p = result.pooled;
       lines.push(
-        `| ${variant} | ${system} | ${fixed(p.openR)} | ${lag(p.bestLagMs)} | ${fixed(p.roundAuc)} | ${fixed(p.closureRate)} | ${fixed(p.restRate)} | ${fixed(p.jitter)} | ${fixed(p.fricativeAuc)} |`,
+        `| ${variant} | ${system} | ${fixed(p.openR)} | ${lag(p.bestLagMs)} | ${fixed(p.roundAuc)} | ${fixed(p.closureRate)} | ${fixed(p.restRate)} | ${fixed(p.jitter)} | ${fixed(p.fricativeAuc)} | ${vowelBalanced(result)} |`,
       );
     }
+  }
+  return lines.join('\n');
+}
+
+function vowelTable(results: readonly SystemResult[], groups: readonly string[]): string {
+  const lines = [
+    `| system | segments | accuracy | balanced | ${VOWEL_CLASSES.map((c) => `recall ${c}`).join(' | ')} | ${groups.map((g) => `${g} balanced`).join(' | ')} |`,
+    `|---|---|---|---|${VOWEL_CLASSES.map(() => '---').join('|')}|${groups.map(() => '---').join('|')}|`,
+  ];
+  for (const result of results) {
+    const v = result.vowels;
+    if (!v) continue;
+    const p = v.pooled;
+    lines.push(
+      `| ${result.system} | ${p.segments} | ${fixed(p.accuracy)} | ${fixed(p.balancedAccuracy)} | ${VOWEL_CLASSES.map((c) => fixed(p.recall[c])).join(' | ')} | ${groups.map((g) => fixed(v.groups[g]?.balancedAccuracy ?? null)).join(' | ')} |`,
+    );
+  }
+  return lines.join('\n');
+}
+
+/** The confusion matrix of one vowel score: rows the labelled class, columns the prediction. */
+function confusionTable(score: VowelScore): string {
+  const lines = [
+    `| labelled \\ predicted | ${VOWEL_PREDICTIONS.join(' | ')} | recall |`,
+    `|---|${VOWEL_PREDICTIONS.map(() => '---').join('|')}|---|`,
+  ];
+  for (const truth of VOWEL_CLASSES) {
+    const row = score.confusion[truth];
+    lines.push(`| ${truth} | ${VOWEL_PREDICTIONS.map((p) => row[p]).join(' | ')} | ${fixed(score.recall[truth])} |`);
   }
   return lines.join('\n');
 }
@@ -202,7 +240,9 @@ async function main(): Promise<void> {
       scoreSystem('wawa-lipsync 0.0.2', description, origItems, tracks, visemes.targets),
     );
   }
-  const orig = byVariant.get('orig') as SystemResult[];
+  const withVowelOnly = byVariant.get('orig') as SystemResult[];
+  // Rows that only the vowel table shows (the same three weights as another row) stay out of the other tables.
+  const orig = withVowelOnly.filter((r) => !r.vowelOnly);
 
   const presetResults = orig.filter((r) => (PRESET_NAMES as readonly string[]).includes(r.system));
   const bestPreset = presetResults.reduce((best, r) => (r.pooled.openR > best.pooled.openR ? r : best));
@@ -250,6 +290,11 @@ async function main(): Promise<void> {
     command: ['npm run eval', ...process.argv.slice(2).map((arg) => (arg.startsWith('/') ? `…/${basename(arg)}` : arg))]
       .join(' ')
       .replace('npm run eval ', 'npm run eval -- '),
+    vowelIdentity: {
+      minSegmentS: MIN_VOWEL_SEGMENT_S,
+      window: 'middle half of each segment, 100 Hz grid, no lag',
+      silentLimit: VOWEL_SILENT_LIMIT,
+    },
     items: origItems.map(({ id, lang, sex, voice, sampleRate, duration, phoneSetName }) => ({
       id,
       lang,
@@ -298,6 +343,14 @@ async function main(): Promise<void> {
     );
   }
   out.push('### By language and sex (open_r / closure / rest)', '', groupTable(orig, groups), '');
+  out.push(
+    '### Vowel identity (issue 14: segments ≥ 60 ms, channel means over the middle half, argmax)',
+    '',
+    vowelTable(withVowelOnly, groups),
+    '',
+  );
+  const defaultVowels = withVowelOnly.find((r) => r.system === 'default')?.vowels;
+  if (defaultVowels) out.push('Confusion matrix of `default` (live):', '', confusionTable(defaultVowels.pooled), '');
   if (byVariant.size > 1) out.push('### Variants (pooled)', '', variantTable(byVariant), '');
   out.push(
     `Results: ${join(args.out, `${name}.json`)}; plot: ${join(args.out, svgName)} (${((Date.now() - started) / 1000).toFixed(0)} s)`,

@@ -81,8 +81,14 @@ export function parseLab(text: string, where: string): PhoneInterval[] {
   const intervals: PhoneInterval[] = [];
   for (const [index, line] of text.split('\n').entries()) {
     if (!line.trim()) continue;
-    const [start, end, phone, , viseme] = line.split('\t');
-    const interval = { start: Number(start), end: Number(end), phone: phone ?? '', viseme: viseme as VisemeClass };
+    const [start, end, phone, sourcePhone, viseme] = line.split('\t');
+    const interval = {
+      start: Number(start),
+      end: Number(end),
+      phone: phone ?? '',
+      sourcePhone: sourcePhone ?? '',
+      viseme: viseme as VisemeClass,
+    };
     if (!Number.isFinite(interval.start) || !Number.isFinite(interval.end) || !classes.has(interval.viseme)) {
       throw new EvalError(`${where}:${index + 1}: expected "start end phone source_phone viseme"`);
     }

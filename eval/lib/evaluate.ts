@@ -8,7 +8,8 @@ import {
 } from '../../src/core/index.js';
 import { DEFAULT_MODEL_TUNING } from '../../src/core/dsp.js';
 import type { CorpusItem } from './corpus.js';
-import { engineRun, engineTrack, volumeBaselineTrack } from './systems.js';
+import { engineRun, engineTrack, linearMixTrack, volumeBaselineTrack } from './systems.js';
+import { poolVowelSegments, scoreVowelItem, type VowelScore, type VowelSegment } from './vowel-score.js';
 import {
   poolScores,
   scoreItem,
@@ -151,6 +152,33 @@ export interface SystemResult {
   readonly estimatedGammaPerVoice?: Record<string, number>;
   /** The track of every item, for plots (not written to JSON). */
   readonly tracks: Track[];
+  /** The vowel-identity score (issue 14), pooled and per language and sex; absent when the tracks have no vowels. */
+  readonly vowels?: VowelResult;
+  /** A row that only the vowel table shows (its three weights are another row's). */
+  readonly vowelOnly?: boolean;
+}
+
+/** Vowel-identity scores of one system. */
+export interface VowelResult {
+  /** Over all items. */
+  readonly pooled: VowelScore;
+  /** Per language and per sex (keys `lang:en`, `sex:F`). */
+  readonly groups: Record<string, VowelScore>;
+}
+
+/**
+ * The vowel-identity score of a system's tracks, pooled and per language and sex, or undefined when any track has
+ * no vowel channels.
+ */
+export function scoreVowels(items: readonly CorpusItem[], tracks: readonly Track[]): VowelResult | undefined {
+  if (!tracks.every((track) => track.vowels)) return undefined;
+  const perItem: VowelSegment[][] = items.map((item, index) => scoreVowelItem(item, tracks[index] as Track));
+  const groups: Record<string, VowelScore> = {};
+  const keysOf = (item: CorpusItem) => [`lang:${item.lang}`, `sex:${item.sex}`];
+  for (const key of [...new Set(items.flatMap(keysOf))].sort()) {
+    groups[key] = poolVowelSegments(perItem.filter((_, i) => keysOf(items[i] as CorpusItem).includes(key)).flat());
+  }
+  return { pooled: poolVowelSegments(perItem.flat()), groups };
 }
 
 /** Pools the item scores overall and per language, sex and voice. */
@@ -176,7 +204,8 @@ export function scoreSystem(
   targets: Readonly<Record<VisemeClass, VisemeTarget>>,
 ): SystemResult {
   const scores = items.map((item, index) => scoreItem(item, tracks[index] as Track, targets));
-  return { system, description, ...summarise(items, scores), items: scores, tracks };
+  const vowels = scoreVowels(items, tracks);
+  return { system, description, ...summarise(items, scores), items: scores, tracks, ...(vowels ? { vowels } : {}) };
 }
 
 function describeOptions(options: LipSyncOptions): string {
@@ -296,6 +325,18 @@ export function runNodeSystems(
               : []),
           ]
         : [];
+    if (name === DEFAULT_PRESET) {
+      offline.push({
+        ...scoreSystem(
+          'linear mix (vrm)',
+          `the VRM rig before issue 14 (each vowel expression a clamped linear mix of kiss, lipsClosed and mouthOpen) on preset "${name}"'s live frames`,
+          items,
+          tracks.map(linearMixTrack),
+          targets,
+        ),
+        vowelOnly: true,
+      });
+    }
     if (PRESETS[name].vocalTract !== 'auto' || core) {
       results.push(result, ...offline);
       continue;

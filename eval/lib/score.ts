@@ -39,6 +39,8 @@ export interface PhoneInterval {
   readonly phone: string;
   /** Its viseme class. */
   readonly viseme: VisemeClass;
+  /** Column 4 of the label file (the source or lexical phone), when the labels have one. */
+  readonly sourcePhone?: string;
 }
 
 /** What the scorer needs of one corpus item. */
@@ -63,6 +65,8 @@ export interface Track {
   readonly lipsClosed: ArrayLike<number>;
   /** Mouth-open weight per frame. */
   readonly mouthOpen: ArrayLike<number>;
+  /** Five vowel channels a i u e o, each in [0, 1] (issue 14's vowel-identity score); absent when the system has none. */
+  readonly vowels?: Readonly<Record<'a' | 'i' | 'u' | 'e' | 'o', Float64Array>>;
 }
 
 /** Grid step in s (100 Hz). */

@@ -1,5 +1,6 @@
 import { analyzeBuffer, type AnalyzeOptions } from '../../src/core/index.js';
 import type { Track } from './score.js';
+import { VOWEL_CLASSES, type VowelClass } from './vowel-score.js';
 
 /** Mono audio to analyse. */
 export interface Audio {
@@ -25,14 +26,55 @@ export function engineRun(audio: Audio, options: AnalyzeOptions): { track: Track
   const frames = analyzeBuffer(audio.samples, audio.sampleRate, { causal: true, ...options, includeEnergies: true });
   const last = frames[frames.length - 1];
   const finalGamma = last?.features?.vocalTract ?? Number.NaN;
+  const track: Track = {
+    times: Float64Array.from(frames, (f) => f.time),
+    kiss: Float64Array.from(frames, (f) => f.kiss),
+    lipsClosed: Float64Array.from(frames, (f) => f.lipsClosed),
+    mouthOpen: Float64Array.from(frames, (f) => f.mouthOpen),
+  };
+  const withVowels = frames.length > 0 && frames.every((f) => f.vowels);
   return {
-    track: {
-      times: Float64Array.from(frames, (f) => f.time),
-      kiss: Float64Array.from(frames, (f) => f.kiss),
-      lipsClosed: Float64Array.from(frames, (f) => f.lipsClosed),
-      mouthOpen: Float64Array.from(frames, (f) => f.mouthOpen),
-    },
+    track: withVowels
+      ? { ...track, vowels: vowelChannels((c) => Float64Array.from(frames, (f) => f.vowels![c])) }
+      : track,
     finalGamma,
+  };
+}
+
+/** Builds the five vowel channels of a track, one per class. */
+export function vowelChannels(channel: (name: VowelClass) => Float64Array): Record<VowelClass, Float64Array> {
+  return Object.fromEntries(VOWEL_CLASSES.map((name) => [name, channel(name)])) as Record<VowelClass, Float64Array>;
+}
+
+/**
+ * The VRM rig as it was before issue 14: each of the five mouth expressions a clamped linear mix of the three
+ * weights (kiss, lipsClosed, mouthOpen). The baseline the vowel weights are compared with.
+ */
+export const LINEAR_MIX_VRM: Readonly<
+  Record<VowelClass, { readonly kiss: number; readonly lipsClosed: number; readonly mouthOpen: number }>
+> = {
+  a: { kiss: -0.6, lipsClosed: 0, mouthOpen: 1 }, // aa
+  i: { kiss: -0.5, lipsClosed: 0.5, mouthOpen: 0 }, // ih
+  u: { kiss: 0.9, lipsClosed: 0, mouthOpen: -0.3 }, // ou
+  e: { kiss: -0.4, lipsClosed: 0.3, mouthOpen: 0.4 }, // ee
+  o: { kiss: 0.6, lipsClosed: 0, mouthOpen: 0.5 }, // oh
+};
+
+/** A track with its vowel channels replaced by {@link LINEAR_MIX_VRM} of its three weights. */
+export function linearMixTrack(track: Track): Track {
+  const clamp = (v: number) => Math.min(1, Math.max(0, v));
+  return {
+    ...track,
+    vowels: vowelChannels((name) => {
+      const m = LINEAR_MIX_VRM[name];
+      return Float64Array.from(track.times, (_, i) =>
+        clamp(
+          m.kiss * clamp(track.kiss[i] as number) +
+            m.lipsClosed * clamp(track.lipsClosed[i] as number) +
+            m.mouthOpen * clamp(track.mouthOpen[i] as number),
+        ),
+      );
+    }),
   };
 }
 
@@ -60,7 +102,9 @@ export function volumeBaselineTrack(audio: Audio): Track {
     times[i] = end / sampleRate;
     mouthOpen[i] = s >= 0.1 ? s : 0;
   }
-  return { times, kiss: new Float64Array(count), lipsClosed: new Float64Array(count), mouthOpen };
+  // ChatVRM drives the VRM expression `aa` alone from this value: the other four vowels stay 0.
+  const vowels = vowelChannels((name) => (name === 'a' ? mouthOpen : new Float64Array(count)));
+  return { times, kiss: new Float64Array(count), lipsClosed: new Float64Array(count), mouthOpen, vowels };
 }
 
 /** The wawa-lipsync visemes (Oculus names) and the three weights each is mapped to. */
@@ -83,7 +127,19 @@ export const WAWA_VISEME_WEIGHTS: Readonly<Record<string, { kiss: number; lipsCl
   viseme_U: { kiss: 1, lipsClosed: 0, mouthOpen: 0.2 }, // u (boot) → round
 };
 
-/** Turns a sequence of wawa-lipsync visemes at frame times (s) into a track. */
+/** The vowel class each of wawa-lipsync's five Oculus vowel visemes names. */
+export const WAWA_VOWEL_VISEMES: Readonly<Record<string, VowelClass>> = {
+  viseme_aa: 'a',
+  viseme_I: 'i',
+  viseme_U: 'u',
+  viseme_E: 'e',
+  viseme_O: 'o',
+};
+
+/**
+ * Turns a sequence of wawa-lipsync visemes at frame times (s) into a track; its vowel channels are 1 on the frames
+ * of the matching Oculus vowel viseme and 0 elsewhere.
+ */
 export function wawaTrack(times: readonly number[], visemes: readonly string[]): Track {
   const weights = visemes.map((name) => {
     const weight = WAWA_VISEME_WEIGHTS[name];
@@ -95,5 +151,6 @@ export function wawaTrack(times: readonly number[], visemes: readonly string[]):
     kiss: Float64Array.from(weights, (w) => w.kiss),
     lipsClosed: Float64Array.from(weights, (w) => w.lipsClosed),
     mouthOpen: Float64Array.from(weights, (w) => w.mouthOpen),
+    vowels: vowelChannels((name) => Float64Array.from(visemes, (v) => (WAWA_VOWEL_VISEMES[v] === name ? 1 : 0))),
   };
 }

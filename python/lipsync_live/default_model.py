@@ -25,6 +25,7 @@ from .jsmath import js_round
 from .options import ResolvedOptions
 from .tables_data import load_table
 from .vocal_tract import FormantSpacing, VocalTractEstimator
+from .vowels import VOWEL_TUNING, VowelEstimator
 
 #: The constants of the model, in physical units, each documented in ``src/core/tables/default-model.json``
 #: (the file ``DEFAULT_MODEL_TUNING`` in TypeScript is read from; the package carries a copy).
@@ -96,6 +97,8 @@ class DefaultModel:
         self.smooth_closed = 0.0
         #: The voice's reference rounding balance in dB (the median of its vowel nuclei, tracked by sign steps).
         self.round_reference = float(tuning["roundReferenceDb"])
+        #: The vowel stage, or None when the option ``vowels`` is off.
+        self.vowel_stage = None
         self.update(options, sample_rate, hop_seconds)
 
     def update(self, options: ResolvedOptions, sample_rate: float, hop_seconds: float) -> None:
@@ -111,6 +114,12 @@ class DefaultModel:
         self.release_rate = 1 - math.exp(-hop_seconds / release_s) if release_s > 0 else 1
         self.attack_rate = 1 - math.exp(-hop_seconds / attack_s) if attack_s > 0 else 1
         self.auto_gamma = options.vocal_tract == "auto"
+        if not options.vowels:
+            self.vowel_stage = None
+        elif self.vowel_stage is None:
+            self.vowel_stage = VowelEstimator(self.sample_rate, self.fft_size)
+        if self.vowel_stage is not None:
+            self.vowel_stage.set_rates(hop_seconds, self.attack_rate, self.release_rate)
         self._set_gamma(self.vocal_tract.gamma if self.auto_gamma else options.vocal_tract)
 
     def _set_gamma(self, gamma: float) -> None:
@@ -142,6 +151,8 @@ class DefaultModel:
         self.frames_seen = 0
         self.saw_digital_silence = False
         self.smooth_open = self.smooth_kiss = self.smooth_closed = 0.0
+        if self.vowel_stage is not None:
+            self.vowel_stage.reset()
 
     def power_spectra(self, blocks: np.ndarray) -> np.ndarray:
         """(frames, fft_size / 2) power spectra |2X[k]/L|^2 of (frames, history_length) blocks, the spectrum
@@ -173,13 +184,16 @@ class DefaultModel:
 
     def stages(self, blocks: np.ndarray) -> dict:
         """Runs (frames, history_length) blocks in order; returns ``weights`` (frames, 3), ``energies``
-        (frames, 6: speech SNR dB, jaw level dB below peak, rounding dB, fricative balance dB, gate, gamma)
+        (frames, 6: speech SNR dB, jaw level dB below peak, rounding dB, fricative balance dB, gate, gamma),
+        ``vowels`` (frames, 5: a i u e o, or None when the option ``vowels`` is off)
         and ``processed`` (frames, fft_size / 2 power spectrum in dB, without the trim)."""
         t = DEFAULT_MODEL_TUNING
         power = self.power_spectra(blocks)
         count = power.shape[0]
         weights = np.empty((count, 3))
         energies = np.empty((count, 6))
+        vowels = np.empty((count, 5)) if self.vowel_stage is not None else None
+        level_gain = VOWEL_TUNING["levelGain"]
         dt = self.hop_seconds
         powers: list = []
         computed_from = computed_to = 0
@@ -265,6 +279,11 @@ class DefaultModel:
             self.smooth_kiss = self._follow(self.smooth_kiss, kiss_target)
             self.smooth_closed = self._follow(self.smooth_closed, closed_target)
             weights[index] = (_clamp01(self.smooth_kiss), _clamp01(self.smooth_closed), _clamp01(self.smooth_open))
+            if vowels is not None:
+                # The vowels split the voiced level, which saturates early: a close /i u/ is as much a vowel as an /a/.
+                vowels[index] = self.vowel_stage.analyse(
+                    power[index], self.gamma, _clamp01(self.smooth_kiss), _clamp01(open_level * level_gain) * gate, gate
+                )
             energies[index] = (
                 speech_db - self.speech_floor if has_signal else 0.0,
                 open_db - self.open_peak,
@@ -273,7 +292,7 @@ class DefaultModel:
                 gate,
                 self.gamma,
             )
-        result = {"weights": weights, "energies": energies}
+        result = {"weights": weights, "energies": energies, "vowels": vowels}
         if self.with_spectrum:
             result["processed"] = 10 * np.log10(power + POWER_EPSILON)
         return result

@@ -21,6 +21,7 @@ from .errors import LipSyncError
 from .jsmath import js_round
 from .options import ResolvedOptions, assert_sample_rate, resolve_options
 from .rules import paper_rules
+from .vowels import PaperVowels
 
 #: Frames analysed per numpy batch: bounds memory (about 16 MB at fftSize 1024) whatever the input length.
 BATCH_FRAMES = 2048
@@ -37,6 +38,7 @@ class Frame:
         mouth_open: Jaw-opening weight in [0, 1].
         energies: Band energies E[m] when ``include_energies`` is set, else None.
         spectrum: Processed spectrum per FFT bin when ``include_spectrum`` is set, else None.
+        vowels: The five vowel weights (a, i, u, e, o), each in [0, 1], when the option ``vowels`` is on, else None.
     """
 
     time: float
@@ -45,6 +47,7 @@ class Frame:
     mouth_open: float
     energies: Optional[np.ndarray] = None
     spectrum: Optional[np.ndarray] = None
+    vowels: Optional[np.ndarray] = None
 
 
 @dataclass
@@ -57,6 +60,7 @@ class FrameBlock:
         weights: (n, 3) kiss, lipsClosed, mouthOpen, each in [0, 1].
         energies: (n, bands) band energies, or None unless ``include_energies``.
         spectrum: (n, fftSize / 2) processed spectrum, or None unless ``include_spectrum``.
+        vowels: (n, 5) vowel weights a i u e o, each in [0, 1], or None unless the option ``vowels`` is on.
     """
 
     end: np.ndarray
@@ -64,6 +68,7 @@ class FrameBlock:
     weights: np.ndarray
     energies: Optional[np.ndarray] = None
     spectrum: Optional[np.ndarray] = None
+    vowels: Optional[np.ndarray] = None
 
     def __len__(self) -> int:
         return int(self.end.shape[0])
@@ -78,6 +83,7 @@ class FrameBlock:
                 mouth_open=mouth_open,
                 energies=None if self.energies is None else self.energies[index].copy(),
                 spectrum=None if self.spectrum is None else self.spectrum[index].copy(),
+                vowels=None if self.vowels is None else self.vowels[index].copy(),
             )
 
     @staticmethod
@@ -96,6 +102,7 @@ class FrameBlock:
             weights=np.concatenate([b.weights for b in blocks]) if blocks else np.zeros((0, 3)),
             energies=join("energies", bands) if blocks else None,
             spectrum=join("spectrum", bins) if blocks else None,
+            vowels=join("vowels", 5) if blocks else None,
         )
 
 
@@ -107,33 +114,55 @@ class PaperModel:
     Args:
         options: Resolved engine options.
         sample_rate: Sample rate in Hz.
+        hop_seconds: Hop between frames in s (the opt-in vowel stage's time step); default 1/60.
     """
 
-    def __init__(self, options: ResolvedOptions, sample_rate: float, hop_seconds: float = 0.0) -> None:
+    def __init__(self, options: ResolvedOptions, sample_rate: float, hop_seconds: float = 1 / 60) -> None:
         self.analyser = SpectrumAnalyser(options.fft_size, options.smoothing)
         self.sensitivity = options.sensitivity
         self.bins = band_bins(options.band_edges, options.vocal_tract, options.fft_size, sample_rate)
+        self.sample_rate = sample_rate
+        self.vocal_tract = options.vocal_tract
+        #: The opt-in vowel stage, or None unless the option ``vowels`` is on.
+        self.vowel_stage = None
+        self._configure_vowels(options, hop_seconds)
+
+    def _configure_vowels(self, options: ResolvedOptions, hop_seconds: float) -> None:
+        if not options.vowels:
+            self.vowel_stage = None
+        elif self.vowel_stage is not None:
+            self.vowel_stage.set_hop(hop_seconds)
+        else:
+            self.vowel_stage = PaperVowels(self.sample_rate, options.fft_size, hop_seconds)
 
     @property
     def history_length(self) -> int:
         """Samples of history the model reads per frame (fftSize)."""
         return self.analyser.fft_size
 
-    def update(self, options: ResolvedOptions, sample_rate: float, hop_seconds: float = 0.0) -> None:
-        """Applies delta, tau and gamma without losing the smoothing state (same fftSize and band count);
-        the hop is unused, since the paper smooths once per frame whatever the hop."""
+    def update(self, options: ResolvedOptions, sample_rate: float, hop_seconds: Optional[float] = None) -> None:
+        """Applies delta, tau and gamma without losing the smoothing state (same fftSize and band count); the
+        paper smooths once per frame whatever the hop, which only the opt-in vowel stage uses."""
+        if hop_seconds is not None and not (hop_seconds > 0):
+            return
         self.analyser.smoothing_time_constant = options.smoothing
         self.sensitivity = options.sensitivity
         self.bins = band_bins(options.band_edges, options.vocal_tract, options.fft_size, sample_rate)
+        self.vocal_tract = options.vocal_tract
+        if hop_seconds is not None:
+            self._configure_vowels(options, hop_seconds)
 
     def reset(self) -> None:
         """Forgets the smoothing state."""
         self.analyser.reset()
+        if self.vowel_stage is not None:
+            self.vowel_stage.estimator.reset()
 
     def stages(self, blocks: np.ndarray) -> dict:
         """Runs every stage over (frames, fftSize) blocks in order and returns each stage's arrays.
 
-        Keys: ``magnitudes``, ``smoothed``, ``decibels``, ``processed``, ``energies``, ``weights``.
+        Keys: ``magnitudes``, ``smoothed``, ``decibels``, ``processed``, ``energies``, ``weights``, ``vowels``
+        ((frames, 5), or None unless the option ``vowels`` is on).
         """
         magnitudes = self.analyser.magnitudes(blocks)
         smoothed = self.analyser.smooth(magnitudes)
@@ -148,6 +177,7 @@ class PaperModel:
             "processed": processed,
             "energies": energies,
             "weights": weights,
+            "vowels": None if self.vowel_stage is None else self.vowel_stage.stages(blocks, weights, self.vocal_tract),
         }
 
 
@@ -209,7 +239,7 @@ class LipSyncEngine:
         hop = options.hop_size / self.sample_rate if options.hop_size is not None else 1 / options.frame_rate
         if options.model == "default":
             return DefaultModel(options, self.sample_rate, hop)
-        return PaperModel(options, self.sample_rate)
+        return PaperModel(options, self.sample_rate, hop)
 
     def set_options(self, **changes) -> None:
         """Changes options while running, as ``LipSyncEngine.setOptions`` does in TypeScript.
@@ -226,7 +256,7 @@ class LipSyncEngine:
         current = self._options
         unknown = set(changes) - {
             "preset", "sensitivity", "smoothing", "vocal_tract", "fft_size", "frame_rate", "hop_size",
-            "band_edges", "include_energies", "include_spectrum",
+            "band_edges", "include_energies", "include_spectrum", "vowels",
         }  # fmt: skip
         if unknown:
             raise LipSyncError(f'unknown option "{sorted(unknown)[0]}"')
@@ -241,6 +271,7 @@ class LipSyncEngine:
                 **({"fft_size": current.fft_size, "band_edges": current.band_edges} if current.model == "paper" else {}),
                 "include_energies": current.include_energies,
                 "include_spectrum": current.include_spectrum,
+                "vowels": current.vowels,
             }
             if current.hop_size is not None:
                 merged["hop_size"] = current.hop_size
@@ -335,6 +366,7 @@ class LipSyncEngine:
                 weights=np.zeros((0, 3)),
                 energies=np.zeros((0, bands)) if opts.include_energies else None,
                 spectrum=np.zeros((0, bins)) if opts.include_spectrum else None,
+                vowels=np.zeros((0, 5)) if opts.vowels else None,
             )
         windows = np.lib.stride_tricks.sliding_window_view(buffer, size)
         # Row r of `windows` holds the `size` samples that end at sample start + r.
@@ -350,6 +382,7 @@ class LipSyncEngine:
                     weights=stages["weights"],
                     energies=stages["energies"] if opts.include_energies else None,
                     spectrum=stages["processed"] if opts.include_spectrum else None,
+                    vowels=stages["vowels"],
                 )
             )
         return FrameBlock.concatenate(parts, bands, bins)

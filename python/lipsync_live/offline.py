@@ -97,6 +97,7 @@ class OfflineAnalysis:
             weights=np.zeros((0, 3)),
             energies=np.zeros((0, bands)) if opts.include_energies else None,
             spectrum=np.zeros((0, bins)) if opts.include_spectrum else None,
+            vowels=np.zeros((0, 5)) if opts.vowels else None,
         )
 
     def push(self, samples) -> FrameBlock:
@@ -148,12 +149,19 @@ class OfflineAnalysis:
             f = (target - history.time[low]) / (history.time[high] - history.time[low])
         weights = a.copy()
         weights[between] = (a + (b - a) * f[:, None])[between]
+        vowels = None
+        if history.vowels is not None:
+            va = history.vowels[low]
+            vb = history.vowels[high]
+            vowels = va.copy()
+            vowels[between] = (va + (vb - va) * f[:, None])[between]
         out = FrameBlock(
             end=self._pending_end[:ready],
             time=self._pending_time[:ready],
             weights=weights,
             energies=None if history.energies is None else history.energies[low],
             spectrum=None if history.spectrum is None else history.spectrum[low],
+            vowels=vowels,
         )
         self._pending_end = self._pending_end[ready:]
         self._pending_time = self._pending_time[ready:]
@@ -164,6 +172,7 @@ class OfflineAnalysis:
             weights=history.weights[keep:],
             energies=None if history.energies is None else history.energies[keep:],
             spectrum=None if history.spectrum is None else history.spectrum[keep:],
+            vowels=None if history.vowels is None else history.vowels[keep:],
         )
         return out
 

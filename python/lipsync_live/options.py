@@ -31,6 +31,7 @@ KNOWN_OPTIONS = (
     "band_edges",
     "include_energies",
     "include_spectrum",
+    "vowels",
 )
 
 
@@ -50,6 +51,7 @@ class ResolvedOptions:
         band_edges: Band edges in Hz at gamma = 1.
         include_energies: Whether frames carry the band energies.
         include_spectrum: Whether frames carry the processed spectrum.
+        vowels: Whether frames carry the five vowel weights a i u e o.
     """
 
     preset: str
@@ -63,6 +65,7 @@ class ResolvedOptions:
     band_edges: Tuple[float, ...]
     include_energies: bool
     include_spectrum: bool
+    vowels: bool
 
 
 def _is_number(value) -> bool:
@@ -121,6 +124,7 @@ def resolve_options(
     band_edges: Optional[Sequence[float]] = None,
     include_energies: bool = False,
     include_spectrum: bool = False,
+    vowels: Optional[bool] = None,
 ) -> ResolvedOptions:
     """Resolves options against their preset and validates them.
 
@@ -137,6 +141,9 @@ def resolve_options(
         band_edges: Increasing band edges in Hz at gamma = 1, at least two; default: the preset's.
         include_energies: Attach the band energies E[m] to every frame; default False.
         include_spectrum: Attach the processed spectrum to every frame; default False.
+        vowels: Estimate the five vowel weights a i u e o (``FrameBlock.vowels``) and drive the rigs' vowel channels
+            with them; default: True under the default model, False under the paper model (an opt-in there: the
+            paper's three weights stay bit-exact either way).
 
     Raises:
         LipSyncError: naming the first invalid field, its valid range and the value received.
@@ -194,4 +201,13 @@ def resolve_options(
         band_edges=edges,
         include_energies=include_energies is True,
         include_spectrum=include_spectrum is True,
+        vowels=_resolve_vowels(vowels, values["model"]),
     )
+
+
+def _resolve_vowels(value, model: str) -> bool:
+    if value is None:
+        return model == "default"
+    if not isinstance(value, bool):
+        raise LipSyncError(f"vowels must be true or false (got {_js_text(value)})")
+    return value

@@ -52,11 +52,14 @@ class FormantSpacing:
     Args:
         bin_hz: Spacing of the spectrum's bins in Hz (sample rate / transform length).
         bins: Number of bins the spectrum has (transform length / 2).
+        order: LPC order; default the table's ``lpcOrder``.
     """
 
-    def __init__(self, bin_hz: float, bins: int) -> None:
+    def __init__(self, bin_hz: float, bins: int, order: int | None = None) -> None:
         e = VOCAL_TRACT_ESTIMATION
-        order = e["lpcOrder"]
+        order = e["lpcOrder"] if order is None else order
+        #: LPC order in use.
+        self.order = order
         #: Highest spectrum bin read (the analysis band's top); the caller's spectrum must reach it.
         self.top_bin = max(order + 1, min(bins - 1, math.floor(e["analysisBandHz"] / bin_hz)))
         top = self.top_bin
@@ -91,7 +94,7 @@ class FormantSpacing:
             power: Power spectrum of the frame (any scale), bins 0 ... :attr:`top_bin` at least.
         """
         e = VOCAL_TRACT_ESTIMATION
-        order = e["lpcOrder"]
+        order = self.order
         top = self.top_bin
         weighted = np.asarray(power[: top + 1], dtype=np.float64) * self._emphasis
         r = np.cumsum(weighted * self._cosines, axis=1)[:, -1].tolist()

@@ -4,6 +4,7 @@ import { clamp01, type LipWeights } from './rules.js';
 import type { ResolvedOptions } from './options.js';
 import { FormantSpacing, VocalTractEstimator } from './vocal-tract.js';
 import { DEFAULT_MODEL_TABLE } from './tables/default-model.js';
+import { VOWEL_TUNING, VowelEstimator, type VowelWeights } from './vowels.js';
 
 /**
  * The constants of the `default` model, in physical units. They were chosen by measurement on the
@@ -136,6 +137,7 @@ export class DefaultModel {
   private smoothKiss = 0;
   private smoothClosed = 0;
   private roundReference: number = DEFAULT_MODEL_TUNING.roundReferenceDb;
+  private vowelStage: VowelEstimator | null = null;
 
   /**
    * @param options - Resolved engine options.
@@ -179,6 +181,9 @@ export class DefaultModel {
     this.releaseRate = releaseS > 0 ? 1 - Math.exp(-hopSeconds / releaseS) : 1;
     this.attackRate = attackS > 0 ? 1 - Math.exp(-hopSeconds / attackS) : 1;
     this.autoGamma = options.vocalTract === 'auto';
+    if (!options.vowels) this.vowelStage = null;
+    else this.vowelStage ??= new VowelEstimator(sampleRate, this.fftSize);
+    this.vowelStage?.setRates(hopSeconds, this.attackRate, this.releaseRate);
     this.setGamma(options.vocalTract === 'auto' ? this.vocalTract.gamma : options.vocalTract);
   }
 
@@ -196,6 +201,7 @@ export class DefaultModel {
     this.bands[12] = bin(t.speechBand[0]);
     this.bands[13] = bin(t.speechBand[1]);
     let top = this.autoGamma ? this.formantSpacing.topBin + 1 : 0;
+    if (this.vowelStage) top = Math.max(top, this.vowelStage.topBin + 1);
     for (const edge of this.bands) top = Math.max(top, edge);
     this.activeBins = this.withSpectrum ? last : Math.min(last, top);
   }
@@ -211,6 +217,12 @@ export class DefaultModel {
     this.framesSeen = 0;
     this.sawDigitalSilence = false;
     this.smoothOpen = this.smoothKiss = this.smoothClosed = 0;
+    this.vowelStage?.reset();
+  }
+
+  /** The five vowel weights of the last frame (updated in place), or null when the option `vowels` is off. */
+  get vowels(): VowelWeights | null {
+    return this.vowelStage?.weights ?? null;
   }
 
   private bandDb(lo: number, hi: number): number {
@@ -318,6 +330,8 @@ export class DefaultModel {
     out.mouthOpen = clamp01(this.smoothOpen);
     out.kiss = clamp01(this.smoothKiss);
     out.lipsClosed = clamp01(this.smoothClosed);
+    // The vowels split the voiced level, which saturates early: a close /i u/ is as much a vowel as an /a/.
+    this.vowelStage?.analyse(power, this.gamma, out.kiss, clamp01(openLevel * VOWEL_TUNING.levelGain) * gate, gate);
 
     const e = this.energies;
     e[0] = hasSignal ? speechDb - this.speechFloor : 0;

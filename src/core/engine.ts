@@ -9,6 +9,7 @@ import {
 } from './options.js';
 import type { LipWeights } from './rules.js';
 import { analysisDelaySeconds } from './delay.js';
+import type { VowelWeights } from './vowels.js';
 
 /**
  * One analysis frame: the three weights at an instant of audio time.
@@ -29,6 +30,11 @@ export interface LipSyncFrame extends LipWeights {
   features?: DefaultModelFeatures;
   /** Processed spectrum Ŷ[k], one value per FFT bin (present when `includeSpectrum` is set). */
   spectrum?: Float64Array;
+  /**
+   * The five vowel weights a i u e o, each in [0, 1] (present when the option `vowels` is on: by default under the
+   * `default` model, opt-in under the paper's). They sum to the voiced level: all 0 in silence and on closed lips.
+   */
+  vowels?: VowelWeights;
 }
 
 /** Receives each frame; the frame is only valid during the call. */
@@ -49,6 +55,7 @@ export function copyFrame(frame: Readonly<LipSyncFrame>): LipSyncFrame {
   if (frame.energies) copy.energies = frame.energies.slice();
   if (frame.features) copy.features = { ...frame.features };
   if (frame.spectrum) copy.spectrum = frame.spectrum.slice();
+  if (frame.vowels) copy.vowels = { ...frame.vowels };
   return copy;
 }
 
@@ -216,7 +223,7 @@ export class LipSyncEngine {
     const hop = options.hopSize !== null ? options.hopSize / this.sampleRate : 1 / (options.frameRate as number);
     return options.model === 'default'
       ? new DefaultModel(options, this.sampleRate, hop)
-      : new PaperModel(options, this.sampleRate);
+      : new PaperModel(options, this.sampleRate, hop);
   }
 
   private frameEnd(index: number): number {
@@ -253,6 +260,9 @@ export class LipSyncEngine {
     else delete frame.features;
     if (this.resolved.includeSpectrum) frame.spectrum = this.model.processed;
     else delete frame.spectrum;
+    const vowels = this.model.vowels;
+    if (vowels) frame.vowels = vowels;
+    else delete frame.vowels;
   }
 
   private resizeRing(size: number): void {

@@ -1,5 +1,6 @@
 import { LipSyncError } from './errors.js';
 import { LipSyncEngine, copyFrame, type FrameListener, type LipSyncFrame } from './engine.js';
+import { VOWEL_NAMES, silentVowels } from './vowels.js';
 import type { LipSyncOptions } from './options.js';
 
 /** Options of an offline analysis: the engine's options, plus whether to keep the live (causal) timing. */
@@ -113,16 +114,18 @@ export class OfflineAnalysis {
       const before = history[0] as LipSyncFrame;
       const after = history[1];
       out.time = time;
-      if (after === undefined || target < before.time) {
-        out.kiss = before.kiss;
-        out.lipsClosed = before.lipsClosed;
-        out.mouthOpen = before.mouthOpen;
-      } else {
-        const f = (target - before.time) / (after.time - before.time);
-        out.kiss = before.kiss + (after.kiss - before.kiss) * f;
-        out.lipsClosed = before.lipsClosed + (after.lipsClosed - before.lipsClosed) * f;
-        out.mouthOpen = before.mouthOpen + (after.mouthOpen - before.mouthOpen) * f;
-      }
+      // Linear interpolation between the two frames around the target; the last frame holds.
+      const next = after === undefined || target < before.time ? before : after;
+      const f = next === before ? 0 : (target - before.time) / (next.time - before.time);
+      out.kiss = before.kiss + (next.kiss - before.kiss) * f;
+      out.lipsClosed = before.lipsClosed + (next.lipsClosed - before.lipsClosed) * f;
+      out.mouthOpen = before.mouthOpen + (next.mouthOpen - before.mouthOpen) * f;
+      if (before.vowels) {
+        const from = before.vowels;
+        const to = next.vowels ?? from;
+        const vowels = (out.vowels ??= silentVowels());
+        for (const name of VOWEL_NAMES) vowels[name] = from[name] + (to[name] - from[name]) * f;
+      } else delete out.vowels;
       if (before.energies) out.energies = before.energies;
       if (before.features) out.features = before.features;
       if (before.spectrum) out.spectrum = before.spectrum;

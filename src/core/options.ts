@@ -30,6 +30,12 @@ export interface LipSyncOptions {
   includeEnergies?: boolean;
   /** Attach the processed spectrum Ŷ[k] (eq. 3) to every frame, for plots; default false. */
   includeSpectrum?: boolean;
+  /**
+   * Estimate the five vowel weights a i u e o (`frame.vowels`, see `VowelWeights`) and drive the vowel channels of
+   * the rigs with them; default: true under the default model, false under the paper model (an opt-in there: the
+   * paper's three weights stay bit-exact either way).
+   */
+  vowels?: boolean;
 }
 
 /** Options with every field resolved against the preset and validated. */
@@ -59,6 +65,8 @@ export interface ResolvedOptions {
   readonly includeEnergies: boolean;
   /** Whether frames carry the processed spectrum. */
   readonly includeSpectrum: boolean;
+  /** Whether frames carry the five vowel weights. */
+  readonly vowels: boolean;
 }
 
 const KNOWN_KEYS = new Set<string>([
@@ -72,6 +80,7 @@ const KNOWN_KEYS = new Set<string>([
   'bandEdges',
   'includeEnergies',
   'includeSpectrum',
+  'vowels',
 ]);
 
 function finiteInRange(name: string, value: number, min: number, max: number, unit = ''): number {
@@ -158,7 +167,14 @@ export function resolveOptions(options: LipSyncOptions = {}): ResolvedOptions {
     bandEdges: [...bandEdges],
     includeEnergies: options.includeEnergies === true,
     includeSpectrum: options.includeSpectrum === true,
+    vowels: resolveVowels(options.vowels, preset.model),
   };
+}
+
+function resolveVowels(value: unknown, model: ModelName): boolean {
+  if (value === undefined) return model === 'default';
+  if (typeof value !== 'boolean') throw new LipSyncError(`vowels must be true or false (got ${String(value)})`);
+  return value;
 }
 
 /** Lowest sample rate the engine accepts, in Hz (the Web Audio API's minimum). */
@@ -198,6 +214,7 @@ export function mergeOptions(current: ResolvedOptions, changes: LipSyncOptions):
           ...(current.model === 'paper' ? { fftSize: current.fftSize, bandEdges: current.bandEdges } : {}),
           includeEnergies: current.includeEnergies,
           includeSpectrum: current.includeSpectrum,
+          vowels: current.vowels,
           ...(current.hopSize !== null ? { hopSize: current.hopSize } : { frameRate: current.frameRate as number }),
         };
   const merged: LipSyncOptions = { ...base, ...changes };

@@ -3,6 +3,7 @@ import { applySensitivity, bandBins, bandEnergies } from './bands.js';
 import { paperRules, type LipWeights } from './rules.js';
 import type { ResolvedOptions } from './options.js';
 import { LipSyncError } from './errors.js';
+import { PaperVowels, type VowelWeights } from './vowels.js';
 
 /**
  * The paper model's band bins for resolved options (band edges × γ at this sample rate), for every path that
@@ -35,6 +36,9 @@ export class PaperModel {
   readonly energies: Float64Array;
   private sensitivity: number;
   private decibelBins: number;
+  private vocalTract = 1;
+  private vowelStage: PaperVowels | null = null;
+  private readonly sampleRate: number;
 
   /** Samples of history the model reads per frame (fftSize). */
   get historyLength(): number {
@@ -44,8 +48,10 @@ export class PaperModel {
   /**
    * @param options - Resolved engine options.
    * @param sampleRate - Sample rate in Hz.
+   * @param hopSeconds - Hop between frames in s (the opt-in vowel stage's time step); default 1/60.
    */
-  constructor(options: ResolvedOptions, sampleRate: number) {
+  constructor(options: ResolvedOptions, sampleRate: number, hopSeconds = 1 / 60) {
+    this.sampleRate = sampleRate;
     this.analyser = new SpectrumAnalyser(options.fftSize, options.smoothing);
     this.processed = new Float64Array(this.analyser.frequencyBinCount);
     this.bins = new Int32Array(options.bandEdges.length);
@@ -53,6 +59,18 @@ export class PaperModel {
     this.sensitivity = options.sensitivity;
     this.decibelBins = 0;
     this.configure(options, sampleRate);
+    this.configureVowels(options, hopSeconds);
+  }
+
+  /** The five vowel weights of the last frame (updated in place), or null unless the option `vowels` is on. */
+  get vowels(): VowelWeights | null {
+    return this.vowelStage?.estimator.weights ?? null;
+  }
+
+  private configureVowels(options: ResolvedOptions, hopSeconds: number): void {
+    if (!options.vowels) this.vowelStage = null;
+    else if (this.vowelStage) this.vowelStage.setHop(hopSeconds);
+    else this.vowelStage = new PaperVowels(this.sampleRate, options.fftSize, hopSeconds);
   }
 
   /**
@@ -68,10 +86,12 @@ export class PaperModel {
     this.analyser.smoothingTimeConstant = options.smoothing;
     this.sensitivity = options.sensitivity;
     this.configure(options, sampleRate);
+    if (hopSeconds !== undefined) this.configureVowels(options, hopSeconds);
   }
 
   private configure(options: ResolvedOptions, sampleRate: number): void {
     paperBandBins(options, sampleRate, this.bins);
+    this.vocalTract = options.vocalTract as number;
     // Without a spectrum to show, only the bins the bands read need the logarithm.
     this.decibelBins = options.includeSpectrum
       ? this.analyser.frequencyBinCount
@@ -81,6 +101,7 @@ export class PaperModel {
   /** Forgets the smoothing state. */
   reset(): void {
     this.analyser.reset();
+    this.vowelStage?.estimator.reset();
   }
 
   /**
@@ -95,5 +116,6 @@ export class PaperModel {
     applySensitivity(decibels, this.sensitivity, this.processed, this.decibelBins);
     bandEnergies(this.processed, this.bins, this.energies);
     paperRules(this.energies, out);
+    this.vowelStage?.analyse(ring, start, out, this.vocalTract);
   }
 }

@@ -41,19 +41,22 @@ export class FormantSpacing {
   private readonly predictor: Float64Array;
   private readonly previous: Float64Array;
   private readonly gains: Float64Array;
+  /** LPC order in use. */
+  readonly order: number;
 
   /**
    * @param binHz - Spacing of the spectrum's bins in Hz (sample rate / transform length).
    * @param bins - Number of bins the spectrum has (transform length / 2).
+   * @param order - LPC order; default {@link VOCAL_TRACT_ESTIMATION.lpcOrder}.
    */
-  constructor(binHz: number, bins: number) {
+  constructor(binHz: number, bins: number, order: number = VOCAL_TRACT_ESTIMATION.lpcOrder) {
     const e = VOCAL_TRACT_ESTIMATION;
-    this.topBin = Math.max(e.lpcOrder + 1, Math.min(bins - 1, Math.floor(e.analysisBandHz / binHz)));
+    this.order = order;
+    this.topBin = Math.max(order + 1, Math.min(bins - 1, Math.floor(e.analysisBandHz / binHz)));
     const top = this.topBin;
     // Bins 0 … top of a power spectrum are, by Wiener–Khinchin, the autocorrelation of the signal low-passed
     // at top·binHz and sampled at twice that rate: LPC on them models only the formant region.
     this.effectiveRate = 2 * top * binHz;
-    const order = e.lpcOrder;
     this.cosines = new Float64Array((order + 1) * (top + 1));
     this.emphasis = new Float64Array(top + 1);
     for (let k = 0; k <= top; k++) {
@@ -77,7 +80,7 @@ export class FormantSpacing {
 
   /** |A|² at envelope point `j` from c0 and the doubled lag products of the predictor. */
   private envelopeAt(j: number, c0: number): number {
-    const order = VOCAL_TRACT_ESTIMATION.lpcOrder;
+    const order = this.order;
     const row = j * (order + 1);
     const twice = this.twiceLagProducts;
     const cosines = this.envelopeCos;
@@ -94,7 +97,7 @@ export class FormantSpacing {
    */
   measure(power: ArrayLike<number>): number {
     const e = VOCAL_TRACT_ESTIMATION;
-    const order = e.lpcOrder;
+    const order = this.order;
     const top = this.topBin;
     const r = this.autocorrelation;
     const weighted = this.weighted;

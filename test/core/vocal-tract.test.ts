@@ -219,7 +219,12 @@ describe('automatic γ in the default model', () => {
       tuning['gammaSettledIntervalMs'] = intervalMs;
       const measure = vi.spyOn(FormantSpacing.prototype, 'measure');
       try {
-        const frames = analyzeBuffer(long, speech.sampleRate, { preset: 'default', includeEnergies: true });
+        // The vowel stage reads formants on every speech frame with its own reader: off here, to count γ's alone.
+        const frames = analyzeBuffer(long, speech.sampleRate, {
+          preset: 'default',
+          includeEnergies: true,
+          vowels: false,
+        });
         return { calls: measure.mock.calls.length, gamma: frames[frames.length - 1]?.energies?.[5] as number };
       } finally {
         measure.mockRestore();

@@ -1,0 +1,161 @@
+"""The vowel stage, mirroring ``src/core/vowels.ts``: five weights a i u e o per frame.
+
+A nearest-prototype rule in the plane of the first two formants divided by the vocal-tract factor gamma, with the
+kiss weight as a third coordinate: on a speech frame (gate >= ``measureGate``) F1 and F2 come from the LPC envelope
+(:class:`~lipsync_live.vocal_tract.FormantSpacing`); each class gets exp(-d^2 / T) with
+d^2 = (ln F1/gamma F1p)^2 + (ln F2/gamma F2p)^2 + w (kiss - kiss_p)^2, normalised over the five (the mix), which
+follows with the vowel attack/release; other frames keep it. The weights are the mix times the voiced level, which
+follows its target with the model's attack/release. The constants are ``tables/vowels.json``, shared with TypeScript.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .jsmath import js_round
+from .tables_data import load_table
+from .vocal_tract import VOCAL_TRACT_ESTIMATION, FormantSpacing
+
+#: The vowel stage's constants, read from ``tables/vowels.json`` (``VOWEL_TUNING`` in TypeScript): ``prototypes``
+#: (per class ``f1Hz``, ``f2Hz`` at gamma = 1 and ``kiss``), ``kissWeight``, ``temperature`` (in units of d^2),
+#: ``attackMs`` and ``releaseMs`` (ms, the mix's time constants), ``levelGain`` and ``paperLevelGain`` (the voiced
+#: level's gain under each model),
+#: ``measureGate`` (0-1) and ``narrowBandLpcOrder`` (below 10 kHz).
+VOWEL_TUNING = load_table("vowels")
+
+#: The five vowel classes, in the order of the VRM expressions ``aa ih ou ee oh``.
+VOWEL_NAMES = ("a", "i", "u", "e", "o")
+
+#: Length of the vowel stage's own window under the paper model, in s (the default model's 16 ms).
+PAPER_VOWEL_WINDOW_S = 0.016
+
+_PROTOTYPES = [
+    (
+        math.log(VOWEL_TUNING["prototypes"][name]["f1Hz"]),
+        math.log(VOWEL_TUNING["prototypes"][name]["f2Hz"]),
+        VOWEL_TUNING["prototypes"][name]["kiss"],
+    )
+    for name in VOWEL_NAMES
+]
+
+
+def _clamp01(value: float) -> float:
+    # JavaScript's clamp01: NaN becomes 0.
+    return 1.0 if value > 1 else (value if value > 0 else 0.0)
+
+
+class VowelEstimator:
+    """The vowel stage's state; it must see the frames in order.
+
+    Args:
+        sample_rate: Sample rate in Hz.
+        fft_size: Transform length of the power spectra passed to :meth:`analyse`.
+    """
+
+    def __init__(self, sample_rate: float, fft_size: int) -> None:
+        # Below 10 kHz the formant band stops at Nyquist, under the estimator's 5 kHz: fewer formants, fewer poles.
+        narrow = sample_rate < 2 * VOCAL_TRACT_ESTIMATION["analysisBandHz"]
+        order = VOWEL_TUNING["narrowBandLpcOrder"] if narrow else VOCAL_TRACT_ESTIMATION["lpcOrder"]
+        self._formants = FormantSpacing(sample_rate / fft_size, fft_size >> 1, order)
+        #: Highest spectrum bin the formant reading needs.
+        self.top_bin = self._formants.top_bin
+        self._mix = [0.0] * len(VOWEL_NAMES)
+        self._level = 0.0
+        self._mix_attack = self._mix_release = 1.0
+        self._level_attack = self._level_release = 1.0
+
+    def set_rates(self, hop_seconds: float, level_attack: float, level_release: float) -> None:
+        """Sets the mix's own attack/release per hop (from the table) and the voiced level's rates (0-1 per frame)."""
+        self._mix_attack = 1 - math.exp(-hop_seconds / (VOWEL_TUNING["attackMs"] / 1000))
+        self._mix_release = 1 - math.exp(-hop_seconds / (VOWEL_TUNING["releaseMs"] / 1000))
+        self._level_attack = level_attack
+        self._level_release = level_release
+
+    def reset(self) -> None:
+        """Forgets the mix and the level (all weights 0)."""
+        self._mix = [0.0] * len(VOWEL_NAMES)
+        self._level = 0.0
+
+    def analyse(self, power, gamma: float, kiss: float, level_target: float, voicing: float) -> tuple:
+        """Analyses one frame and returns its five weights (a, i, u, e, o).
+
+        Args:
+            power: Power spectrum of the frame (any scale), bins 0 ... :attr:`top_bin` at least.
+            gamma: The vocal-tract factor in use.
+            kiss: The frame's kiss weight (0-1).
+            level_target: The voiced level this frame calls for (0-1).
+            voicing: How surely the frame is speech (0-1); formants are read when it is at least ``measureGate``.
+        """
+        t = VOWEL_TUNING
+        if voicing >= t["measureGate"] and math.isfinite(self._formants.measure(power)):
+            f = self._formants.formants
+            log_f1 = math.log(f[0] / gamma)
+            log_f2 = math.log(f[1] / gamma)
+            distances = []
+            for p_f1, p_f2, p_kiss in _PROTOTYPES:
+                d1 = log_f1 - p_f1
+                d2 = log_f2 - p_f2
+                dk = kiss - p_kiss
+                distances.append(d1 * d1 + d2 * d2 + t["kissWeight"] * dk * dk)
+            nearest = min(distances)
+            # Relative to the nearest class, so the exponentials cannot all underflow.
+            shares = [math.exp(-(d - nearest) / t["temperature"]) for d in distances]
+            total = 0.0
+            for share in shares:
+                total += share
+            mixed = 0.0
+            for c, share in enumerate(shares):
+                share /= total
+                now = self._mix[c]
+                self._mix[c] = now + (share - now) * (self._mix_attack if share > now else self._mix_release)
+                mixed += self._mix[c]
+            # A rising share moves faster than a falling one: rescaled, the five always split the level exactly.
+            self._mix = [m / mixed for m in self._mix]
+        rate = self._level_attack if level_target > self._level else self._level_release
+        self._level += (level_target - self._level) * rate
+        level = _clamp01(self._level)
+        return tuple(_clamp01(m * level) for m in self._mix)
+
+
+class PaperVowels:
+    """The vowel stage on the paper model's path (opt-in, ``vowels=True``), as ``PaperVowels`` in TypeScript: the
+    newest 16 ms of each frame's audio with its own Hann window and transform; the voiced level is the paper's
+    mouthOpen times ``paperLevelGain`` (clamped) and gamma the preset's.
+
+    Args:
+        sample_rate: Sample rate in Hz.
+        history_length: Samples each frame's block holds (the paper's fftSize); the window is at most this long.
+        hop_seconds: Hop between frames in s.
+    """
+
+    def __init__(self, sample_rate: float, history_length: int, hop_seconds: float) -> None:
+        length = max(16, min(history_length, js_round(sample_rate * PAPER_VOWEL_WINDOW_S)))
+        size = 32
+        while size < length:
+            size *= 2
+        self._length = length
+        self._size = size
+        n = np.arange(length, dtype=np.float64)
+        self._window = 0.5 - 0.5 * np.cos((2 * np.pi * (n + 0.5)) / length)
+        self.estimator = VowelEstimator(sample_rate, size)
+        self.estimator.set_rates(hop_seconds, 1.0, 1.0)
+
+    def set_hop(self, hop_seconds: float) -> None:
+        """Sets the hop (the vowel mix's time steps)."""
+        self.estimator.set_rates(hop_seconds, 1.0, 1.0)
+
+    def stages(self, blocks: np.ndarray, weights: np.ndarray, gamma: float) -> np.ndarray:
+        """(frames, 5) vowel weights for (frames, history_length) blocks and the paper's (frames, 3) weights."""
+        tail = np.asarray(blocks, dtype=np.float64)[:, blocks.shape[1] - self._length :]
+        tail = np.where(np.isfinite(tail), tail, 0.0) * self._window
+        spectrum = np.fft.rfft(tail, n=self._size, axis=-1)[..., : self._size >> 1]
+        power = (spectrum.real * spectrum.real + spectrum.imag * spectrum.imag) * (4 / (self._length * self._length))
+        out = np.empty((power.shape[0], len(VOWEL_NAMES)))
+        gain = VOWEL_TUNING["paperLevelGain"]
+        for index in range(power.shape[0]):
+            kiss, _closed, mouth_open = (float(v) for v in weights[index])
+            level = _clamp01(_clamp01(mouth_open) * gain)
+            out[index] = self.estimator.analyse(power[index], gamma, _clamp01(kiss), level, level)
+        return out

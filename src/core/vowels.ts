@@ -1,0 +1,226 @@
+import { clamp01, type LipWeights } from './rules.js';
+import { RealFft } from './fft.js';
+import { FormantSpacing, VOCAL_TRACT_ESTIMATION } from './vocal-tract.js';
+import { VOWELS_TABLE } from './tables/vowels.js';
+
+/**
+ * The vowel stage's constants (prototypes, weights, time constants). Data: `src/core/tables/vowels.json`, which the
+ * Python twin reads too; each constant is documented there.
+ */
+export const VOWEL_TUNING: typeof VOWELS_TABLE = VOWELS_TABLE;
+
+/** The five vowel classes, in the order of the VRM expressions `aa ih ou ee oh`. */
+export const VOWEL_NAMES = ['a', 'i', 'u', 'e', 'o'] as const;
+/** One of {@link VOWEL_NAMES}. */
+export type VowelName = (typeof VOWEL_NAMES)[number];
+
+/**
+ * Five vowel weights, each in [0, 1]: how much the mouth shows each vowel. Their sum is the voiced level (0 in
+ * silence and on closed lips, up to 1 in a vowel), split between the vowels by the formants.
+ */
+export interface VowelWeights {
+  /** The /a/ of "father", "cat", "nut"; Spanish a (VRM `aa`, Oculus `viseme_aa`). */
+  a: number;
+  /** The /i/ of "beat", "bit"; Spanish i (VRM `ih`, Oculus `viseme_I`). */
+  i: number;
+  /** The /u/ of "food", "book"; Spanish u (VRM `ou`, Oculus `viseme_U`). */
+  u: number;
+  /** The /e/ of "bed", "bait"; Spanish e (VRM `ee`, Oculus `viseme_E`). */
+  e: number;
+  /** The /o/ of "thought", "go"; Spanish o (VRM `oh`, Oculus `viseme_O`). */
+  o: number;
+}
+
+/** All five weights 0 (a new object). */
+export function silentVowels(): VowelWeights {
+  return { a: 0, i: 0, u: 0, e: 0, o: 0 };
+}
+
+const PROTOTYPES = VOWEL_NAMES.map((name) => {
+  const p = VOWEL_TUNING.prototypes[name];
+  return { logF1: Math.log(p.f1Hz), logF2: Math.log(p.f2Hz), kiss: p.kiss };
+});
+
+/**
+ * The vowel stage: a causal estimate of vowel quality per frame, a nearest-prototype rule in the plane of the
+ * first two formants divided by the vocal-tract factor γ (so one set of five points serves men, women and
+ * children), with the kiss weight as a third coordinate (it tells a fronted English /u/ from /e/).
+ *
+ * Per frame: on a speech frame (gate ≥ `measureGate`) the formants F1, F2 come from the LPC envelope
+ * ({@link FormantSpacing}); each class gets exp(−d²/T) with d² = (ln F1/γF1ₚ)² + (ln F2/γF2ₚ)² + w·(kiss − kissₚ)²,
+ * normalised over the five (the mix); the mix follows with the vowel attack/release, and other frames keep it.
+ * The weights are the mix times the voiced level, which follows its target with the model's attack/release, so
+ * silence and closed lips give all five 0. No calibration, no training: the five points are data.
+ */
+export class VowelEstimator {
+  /** The weights of the last frame (updated in place). */
+  readonly weights: VowelWeights = silentVowels();
+  /** Highest spectrum bin the formant reading needs. */
+  readonly topBin: number;
+  private readonly formants: FormantSpacing;
+  private readonly mix = new Float64Array(VOWEL_NAMES.length);
+  private readonly target = new Float64Array(VOWEL_NAMES.length);
+  private level = 0;
+  private mixAttack = 1;
+  private mixRelease = 1;
+  private levelAttack = 1;
+  private levelRelease = 1;
+
+  /**
+   * @param sampleRate - Sample rate in Hz.
+   * @param fftSize - Transform length of the power spectra passed to {@link VowelEstimator.analyse}.
+   */
+  constructor(sampleRate: number, fftSize: number) {
+    // Below 10 kHz the formant band stops at Nyquist, under the estimator's 5 kHz: fewer formants, fewer poles.
+    const narrow = sampleRate < 2 * VOCAL_TRACT_ESTIMATION.analysisBandHz;
+    this.formants = new FormantSpacing(
+      sampleRate / fftSize,
+      fftSize >> 1,
+      narrow ? VOWEL_TUNING.narrowBandLpcOrder : VOCAL_TRACT_ESTIMATION.lpcOrder,
+    );
+    this.topBin = this.formants.topBin;
+  }
+
+  /**
+   * Sets the time steps: the vowel mix's own attack/release (from the table) per hop, and the voiced level's.
+   *
+   * @param hopSeconds - Hop between frames in s.
+   * @param levelAttack - Share of the way the level moves towards a higher target per frame (0–1; 1 = at once).
+   * @param levelRelease - The same towards a lower target.
+   */
+  setRates(hopSeconds: number, levelAttack: number, levelRelease: number): void {
+    this.mixAttack = 1 - Math.exp(-hopSeconds / (VOWEL_TUNING.attackMs / 1000));
+    this.mixRelease = 1 - Math.exp(-hopSeconds / (VOWEL_TUNING.releaseMs / 1000));
+    this.levelAttack = levelAttack;
+    this.levelRelease = levelRelease;
+  }
+
+  /** Forgets the mix and the level (all weights 0). */
+  reset(): void {
+    this.mix.fill(0);
+    this.level = 0;
+    this.write();
+  }
+
+  /**
+   * Analyses one frame.
+   *
+   * @param power - Power spectrum of the frame (any scale), bins 0 … {@link VowelEstimator.topBin} at least.
+   * @param gamma - The vocal-tract factor γ in use.
+   * @param kiss - The frame's kiss weight (0–1).
+   * @param levelTarget - The voiced level this frame calls for (0–1).
+   * @param voicing - How surely the frame is speech (0–1: the default model's speech gate, the paper's level);
+   *   formants are read when it is at least `measureGate`.
+   */
+  analyse(power: ArrayLike<number>, gamma: number, kiss: number, levelTarget: number, voicing: number): void {
+    const t = VOWEL_TUNING;
+    if (voicing >= t.measureGate && Number.isFinite(this.formants.measure(power))) {
+      const f = this.formants.formants;
+      const logF1 = Math.log((f[0] as number) / gamma);
+      const logF2 = Math.log((f[1] as number) / gamma);
+      const target = this.target;
+      let nearest = Infinity;
+      for (let c = 0; c < PROTOTYPES.length; c++) {
+        const p = PROTOTYPES[c] as (typeof PROTOTYPES)[number];
+        const d1 = logF1 - p.logF1;
+        const d2 = logF2 - p.logF2;
+        const dk = kiss - p.kiss;
+        target[c] = d1 * d1 + d2 * d2 + t.kissWeight * dk * dk;
+        if ((target[c] as number) < nearest) nearest = target[c] as number;
+      }
+      // Relative to the nearest class, so the exponentials cannot all underflow.
+      let sum = 0;
+      for (let c = 0; c < target.length; c++) {
+        target[c] = Math.exp(-((target[c] as number) - nearest) / t.temperature);
+        sum += target[c] as number;
+      }
+      const mix = this.mix;
+      let total = 0;
+      for (let c = 0; c < mix.length; c++) {
+        const share = (target[c] as number) / sum;
+        const now = mix[c] as number;
+        mix[c] = now + (share - now) * (share > now ? this.mixAttack : this.mixRelease);
+        total += mix[c] as number;
+      }
+      // A rising share moves faster than a falling one: rescaled, the five always split the level exactly.
+      for (let c = 0; c < mix.length; c++) mix[c] = (mix[c] as number) / total;
+    }
+    this.level += (levelTarget - this.level) * (levelTarget > this.level ? this.levelAttack : this.levelRelease);
+    this.write();
+  }
+
+  private write(): void {
+    const w = this.weights;
+    const level = clamp01(this.level);
+    w.a = clamp01((this.mix[0] as number) * level);
+    w.i = clamp01((this.mix[1] as number) * level);
+    w.u = clamp01((this.mix[2] as number) * level);
+    w.e = clamp01((this.mix[3] as number) * level);
+    w.o = clamp01((this.mix[4] as number) * level);
+  }
+}
+
+/** Length of the vowel stage's own window under the paper model, in s (the default model's 16 ms). */
+export const PAPER_VOWEL_WINDOW_S = 0.016;
+
+/**
+ * The vowel stage on the paper model's path (opt-in, option `vowels: true`): the paper's spectrum is smoothed over
+ * frames and too coarse at low rates for formants, so this reads the newest 16 ms of the same audio history with its
+ * own Hann window and transform. The paper's three weights are untouched; the voiced level is the paper's mouthOpen
+ * times `paperLevelGain` (clamped), already smoothed by the paper's τ, and γ is the preset's.
+ */
+export class PaperVowels {
+  /** The vowel estimator (its weights are the frame's). */
+  readonly estimator: VowelEstimator;
+  private readonly fft: RealFft;
+  private readonly window: Float64Array;
+  private readonly input: Float64Array;
+  private readonly power: Float64Array;
+
+  /**
+   * @param sampleRate - Sample rate in Hz.
+   * @param historyLength - Samples of history the engine keeps (the paper's fftSize); the window is at most this long.
+   * @param hopSeconds - Hop between frames in s.
+   */
+  constructor(sampleRate: number, historyLength: number, hopSeconds: number) {
+    const length = Math.max(16, Math.min(historyLength, Math.round(sampleRate * PAPER_VOWEL_WINDOW_S)));
+    let size = 32;
+    while (size < length) size *= 2;
+    this.fft = new RealFft(size);
+    this.window = new Float64Array(length);
+    for (let n = 0; n < length; n++) this.window[n] = 0.5 - 0.5 * Math.cos((2 * Math.PI * (n + 0.5)) / length);
+    this.input = new Float64Array(size);
+    this.power = new Float64Array(size >> 1);
+    this.estimator = new VowelEstimator(sampleRate, size);
+    this.estimator.setRates(hopSeconds, 1, 1);
+  }
+
+  /** Sets the hop (the vowel mix's time steps). */
+  setHop(hopSeconds: number): void {
+    this.estimator.setRates(hopSeconds, 1, 1);
+  }
+
+  /**
+   * Analyses the newest samples of the engine's history after the paper model has written the frame's weights.
+   *
+   * @param ring - The engine's circular history.
+   * @param start - Index of the oldest sample in `ring`.
+   * @param weights - The paper's weights of this frame.
+   * @param gamma - The preset's γ.
+   */
+  analyse(ring: Float32Array, start: number, weights: Readonly<LipWeights>, gamma: number): void {
+    const length = this.window.length;
+    const size = ring.length;
+    const input = this.input;
+    // The newest `length` samples, oldest first; non-finite samples are silence, as everywhere.
+    let index = (start + size - length) % size;
+    for (let n = 0; n < length; n++) {
+      const x = ring[index] as number;
+      input[n] = x - x === 0 ? x * (this.window[n] as number) : 0;
+      index = index + 1 === size ? 0 : index + 1;
+    }
+    this.fft.power(input, this.power, this.estimator.topBin + 1, 4 / (length * length));
+    const level = clamp01(clamp01(weights.mouthOpen) * VOWEL_TUNING.paperLevelGain);
+    this.estimator.analyse(this.power, gamma, clamp01(weights.kiss), level, level);
+  }
+}
