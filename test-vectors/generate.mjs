@@ -180,7 +180,7 @@ const inputs = [
   },
 ];
 
-const manifest = { formatVersion: FORMAT_VERSION, windows: [], inputs: [], expected: [], vocalTract: [] };
+const manifest = { formatVersion: FORMAT_VERSION, windows: [], inputs: [], expected: [], vocalTract: [], vowels: [] };
 mkdirSync(new URL('inputs/', here), { recursive: true });
 mkdirSync(new URL('expected/', here), { recursive: true });
 for (const input of inputs) {
@@ -230,6 +230,7 @@ for (const preset of ['paper', 'paper-male', 'default']) {
           time: frames.map((f) => f.time),
           energies: frames.map((f) => Array.from(f.energies)),
           weights: frames.map((f) => [f.kiss, f.lipsClosed, f.mouthOpen]),
+          vowels: frames.map((f) => [f.vowels.a, f.vowels.i, f.vowels.u, f.vowels.e, f.vowels.o]),
         },
         spectra: frames.flatMap((f, index) =>
           picks.has(index) ? [{ frame: index, powerDb: Array.from(f.spectrum) }] : [],
@@ -360,7 +361,36 @@ for (const input of inputs) {
   manifest.vocalTract.push(file);
 }
 
+// The opt-in vowel stage on the paper model's path: the paper's weights (the same as paper--NAME.json's, bit for bit)
+// and the five vowel weights read from the newest 16 ms of each frame's audio.
+for (const input of inputs) {
+  const { sampleRate, samples } = input;
+  const frames = analyzeBuffer(Float32Array.from(samples), sampleRate, { causal: true, preset: 'paper', vowels: true });
+  const plain = analyzeBuffer(Float32Array.from(samples), sampleRate, { causal: true, preset: 'paper' });
+  plain.forEach((f, i) => {
+    const g = frames[i];
+    if (f.kiss !== g.kiss || f.lipsClosed !== g.lipsClosed || f.mouthOpen !== g.mouthOpen || f.time !== g.time) {
+      throw new Error(`${input.name}: the vowel stage changed the paper's weights at frame ${i}`);
+    }
+  });
+  const file = `expected/paper-vowels--${input.name}.json`;
+  const vector = {
+    formatVersion: FORMAT_VERSION,
+    input: `inputs/${input.name}.json`,
+    preset: 'paper',
+    options: { vowels: true },
+    sampleRate,
+    frames: {
+      end: frames.map((f) => Math.round(f.time * sampleRate)),
+      weights: frames.map((f) => [f.kiss, f.lipsClosed, f.mouthOpen]),
+      vowels: frames.map((f) => [f.vowels.a, f.vowels.i, f.vowels.u, f.vowels.e, f.vowels.o]),
+    },
+  };
+  writeFileSync(new URL(file, here), JSON.stringify(vector) + '\n');
+  manifest.vowels.push(file);
+}
+
 writeFileSync(new URL('manifest.json', here), JSON.stringify(manifest, null, 1) + '\n');
 console.error(
-  `test-vectors: wrote ${manifest.inputs.length} inputs, ${manifest.expected.length} expected outputs, ${manifest.vocalTract.length} vocal-tract stages and ${manifest.windows.length} windows`,
+  `test-vectors: wrote ${manifest.inputs.length} inputs, ${manifest.expected.length} expected outputs, ${manifest.vocalTract.length} vocal-tract stages, ${manifest.vowels.length} paper vowel outputs and ${manifest.windows.length} windows`,
 );

@@ -88,6 +88,19 @@ def test_a_port_mistake_fails_at_the_stage_where_it_happens(monkeypatch, toleran
             verify_vector("expected/paper--speech.json", tolerances)
 
 
+@pytest.mark.parametrize("name", MANIFEST["vowels"])
+def test_paper_vowel_vector(name, tolerances):
+    """The opt-in vowel stage on the paper model's path: the paper's weights unchanged, the five vowel weights."""
+    vector, samples, sample_rate = load_vector(name)
+    frames = analyze_buffer(samples, sample_rate, preset=vector["preset"], vowels=True, causal=True)
+    assert frames.end.tolist() == vector["frames"]["end"], f"{name}: the frame clock differs"
+    plain = analyze_buffer(samples, sample_rate, preset=vector["preset"], causal=True)
+    assert np.array_equal(frames.weights, plain.weights), f"{name}: the vowel stage changed the paper's weights"
+    assert plain.vowels is None
+    check_stage("weights", frames.weights, vector["frames"]["weights"], tolerances["weights"], name)
+    check_stage("vowels", frames.vowels, vector["frames"]["vowels"], tolerances["vowels"], name)
+
+
 def load_vector(name):
     """An expected-output vector, its input samples (float64) and their sample rate."""
     vector = load_json(VECTORS_DIR / name)
@@ -114,6 +127,7 @@ def verify_vector(name, tolerances):
             check_stage("powerDb", frames.spectrum[index], spectrum["powerDb"], tolerances["powerDb"], f"{name} frame {index}")
         check_stage("features", frames.energies, vector["frames"]["energies"], tolerances["energies"], f"{name} (every frame)")
         check_stage("weights", frames.weights, vector["frames"]["weights"], tolerances["weights"], f"{name} (every frame)")
+        check_stage("vowels", frames.vowels, vector["frames"]["vowels"], tolerances["vowels"], f"{name} (every frame)")
         return
 
     model = PaperModel(options, sample_rate)

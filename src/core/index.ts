@@ -26,6 +26,7 @@ export {
   type ResolvedOptions,
 } from './options.js';
 export { DEFAULT_FEATURE_NAMES, type DefaultModelFeatures } from './default-model.js';
+export { VOWEL_NAMES, type VowelName, type VowelWeights } from './vowels.js';
 export { LipSyncEngine, copyFrame, type LipSyncFrame, type FrameListener } from './engine.js';
 export { OfflineAnalysis, analyzeBuffer, type AnalyzeOptions } from './offline.js';
 export { analysisDelaySeconds } from './delay.js';

@@ -22,6 +22,7 @@ const manifest = load('manifest.json') as {
   inputs: string[];
   expected: string[];
   vocalTract: string[];
+  vowels: string[];
 };
 const tolerances = load('tolerances.json') as Record<string, number>;
 
@@ -71,6 +72,15 @@ describe('test vectors', () => {
       );
     });
     if (isDefault) {
+      frames.forEach((frame, i) => {
+        const v = frame.vowels;
+        expectClose(
+          v ? [v.a, v.i, v.u, v.e, v.o] : [],
+          expected.frames.vowels[i],
+          tolerances['vowels'] as number,
+          `vowels@${i}`,
+        );
+      });
       for (const spectrum of expected.spectra as { frame: number; powerDb: number[] }[]) {
         const frame = frames[spectrum.frame];
         expectClose(frame?.spectrum as Float64Array, spectrum.powerDb, tolerances['powerDb'] as number, 'powerDb');
@@ -112,6 +122,29 @@ describe('test vectors', () => {
         want['weights'] as number[],
         tolerances['weights'] as number,
         'weights',
+      );
+    });
+  });
+
+  it.each(manifest.vowels)('%s: the opt-in vowel stage on the paper path', (file) => {
+    const expected = load(file);
+    const input = load(expected.input);
+    const samples = Float32Array.from(input.samples as number[]);
+    const frames = analyzeBuffer(samples, input.sampleRate, { causal: true, preset: expected.preset, vowels: true });
+    const plain = analyzeBuffer(samples, input.sampleRate, { causal: true, preset: expected.preset });
+    expect(frames.map((f) => Math.round(f.time * input.sampleRate))).toEqual(expected.frames.end);
+    // Opting in leaves the paper's three weights bit-exact.
+    expect(frames.map((f) => [f.kiss, f.lipsClosed, f.mouthOpen])).toEqual(
+      plain.map((f) => [f.kiss, f.lipsClosed, f.mouthOpen]),
+    );
+    expect(plain.every((f) => f.vowels === undefined)).toBe(true);
+    frames.forEach((frame, i) => {
+      const v = frame.vowels;
+      expectClose(
+        v ? [v.a, v.i, v.u, v.e, v.o] : [],
+        expected.frames.vowels[i],
+        tolerances['vowels'] as number,
+        `vowels@${i}`,
       );
     });
   });

@@ -1,0 +1,75 @@
+"""The vowel stage (``lipsync_live.vowels``): options, the paper path's opt-in, the offline shift. The TypeScript
+parity of every frame's five weights is checked by the test vectors (``test_vectors.py``)."""
+
+import numpy as np
+import pytest
+
+from lipsync_live import LipSyncError
+from lipsync_live.engine import LipSyncEngine
+from lipsync_live.offline import OfflineAnalysis, analyze_buffer
+from lipsync_live.options import resolve_options
+
+from conftest import FIXTURES_DIR
+from lipsync_live.wav import read_wav
+
+
+def speech_samples():
+    return read_wav(FIXTURES_DIR / "speech-22050.wav")
+
+
+def test_vowels_are_on_under_the_default_model_and_opt_in_under_the_paper_model():
+    assert resolve_options(preset="default").vowels is True
+    assert resolve_options(preset="paper").vowels is False
+    assert resolve_options(preset="default", vowels=False).vowels is False
+    assert resolve_options(preset="paper", vowels=True).vowels is True
+
+
+def test_a_vowels_option_other_than_true_or_false_is_refused():
+    with pytest.raises(LipSyncError, match=r"^lipsync-live: vowels must be true or false \(got 1\)"):
+        resolve_options(vowels=1)
+
+
+def test_opting_in_leaves_the_paper_weights_bit_exact():
+    samples, rate = speech_samples()
+    plain = analyze_buffer(samples, rate, preset="paper", causal=True)
+    opted = analyze_buffer(samples, rate, preset="paper", vowels=True, causal=True)
+    assert plain.vowels is None
+    assert np.array_equal(plain.weights, opted.weights)
+    assert opted.vowels.shape == (len(opted), 5)
+
+
+def test_the_weights_stay_in_range_and_share_the_voiced_level():
+    samples, rate = speech_samples()
+    frames = analyze_buffer(samples, rate, preset="default", causal=True)
+    assert frames.vowels.min() >= 0 and frames.vowels.max() <= 1
+    assert frames.vowels.sum(axis=1).max() <= 1 + 1e-12
+    # Before the first sound every weight is 0.
+    assert frames.vowels[0].tolist() == [0.0] * 5
+
+
+def test_the_offline_bake_shifts_the_vowels_with_the_weights():
+    samples, rate = speech_samples()
+    live = analyze_buffer(samples, rate, preset="default", causal=True)
+    baked = analyze_buffer(samples, rate, preset="default")
+    delay = OfflineAnalysis(rate, preset="default").delay_seconds
+    # The baked frame at t is the live frame at t + delay, linearly interpolated: the weights and the vowels alike.
+    # (The last frames read the silence the bake appends after the audio, which the live run never hears.)
+    inside = baked.time + delay <= live.time[-1]
+    target = baked.time[inside] + delay
+    for column in range(3):
+        shifted = np.interp(target, live.time, live.weights[:, column])
+        assert np.allclose(baked.weights[inside, column], shifted, atol=1e-12)
+    for column in range(5):
+        shifted = np.interp(target, live.time, live.vowels[:, column])
+        assert np.allclose(baked.vowels[inside, column], shifted, atol=1e-12)
+    assert inside.sum() > 0.9 * len(baked)
+
+
+def test_switching_vowels_off_and_on_while_running():
+    samples, rate = speech_samples()
+    engine = LipSyncEngine(rate, preset="default")
+    assert engine.push(samples[:4000]).vowels is not None
+    engine.set_options(vowels=False)
+    assert engine.push(samples[4000:6000]).vowels is None
+    engine.set_options(vowels=True)
+    assert engine.push(samples[6000:8000]).vowels is not None
