@@ -115,11 +115,11 @@ def bake_track(
     total = samples.shape[0]
     for at in range(0, total, PROGRESS_BLOCK_SAMPLES):
         frames = analysis.push(samples[at : at + PROGRESS_BLOCK_SAMPLES])
-        builder.add_block(frames.time, frames.weights)
+        builder.add_block(frames.time, frames.weights, frames.vowels)
         if progress is not None:
             progress(min(1.0, (at + PROGRESS_BLOCK_SAMPLES) / total))
     frames = analysis.finish()
-    builder.add_block(frames.time, frames.weights)
+    builder.add_block(frames.time, frames.weights, frames.vowels)
     resolved = analysis.engine.options
     metadata = TrackMetadata(
         source=source,
@@ -145,11 +145,12 @@ def shape_key_curves(track: LipTrack, assignments: Mapping[str, str]) -> Dict[st
         Shape key name -> (frames,) values in [0, 1].
     """
     weights = track.weights.astype(np.float64)
+    vowels = None if track.vowels is None else track.vowels.astype(np.float64)
     curves: Dict[str, np.ndarray] = {}
     for name, choice in assignments.items():
         mapping = parse_channel(choice)
         if mapping is not None:
-            curves[name] = evaluate_channel(mapping, weights)
+            curves[name] = evaluate_channel(mapping, weights, vowels)
     return curves
 
 

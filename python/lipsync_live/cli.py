@@ -254,10 +254,10 @@ def analyze_file(path: str, options: dict, frame_rate: float, causal: bool = Fal
                     raise InputError(f"sample {index} (at {to_fixed(at, 3)} s) is {shown}; audio samples must be finite")
                 seen += block.shape[0]
                 frames = analysis.push(block)
-                builder.add_block(frames.time, frames.weights)
+                builder.add_block(frames.time, frames.weights, frames.vowels)
             if seen > 0:
                 frames = analysis.finish()
-                builder.add_block(frames.time, frames.weights)
+                builder.add_block(frames.time, frames.weights, frames.vowels)
         except WavFormatError as error:
             raise InputError(str(error)) from None
         except OSError as error:

@@ -45,9 +45,10 @@ def fixed4_all(values: np.ndarray) -> List[str]:
 def rig_values(track: LipTrack, rig: Mapping[str, Mapping[str, float]]) -> np.ndarray:
     """(frames, channels) channel values of every output frame."""
     weights = track.weights.astype(np.float64)
+    vowels = None if track.vowels is None else track.vowels.astype(np.float64)
     if not rig:
         return np.zeros((track.frame_count, 0))
-    return np.stack([evaluate_channel(mapping, weights) for mapping in rig.values()], axis=-1)
+    return np.stack([evaluate_channel(mapping, weights, vowels) for mapping in rig.values()], axis=-1)
 
 
 def _delimited(track: LipTrack, rig_name: str, rig, separator: str) -> Iterable[str]:

@@ -30,22 +30,22 @@ VMC_SHAPES = MappingProxyType({"A": "aa", "I": "ih", "U": "ou", "E": "ee", "O": 
 LIVE_BLOCK_SAMPLES = 256
 
 
-def osc_messages(prefix: str, time_s: float, weights: np.ndarray, rig: Mapping) -> List[Message]:
-    """The ``osc`` layout for one frame."""
+def osc_messages(prefix: str, time_s: float, weights: np.ndarray, rig: Mapping, vowels=None) -> List[Message]:
+    """The ``osc`` layout for one frame (``vowels``: its five vowel weights, or None when the model gives none)."""
     kiss, lips_closed, mouth_open = (float(v) for v in weights)
     messages: List[Message] = [
         (f"{prefix}/weights", [kiss, lips_closed, mouth_open]),
         (f"{prefix}/time", [float(time_s)]),
     ]
     for channel, mapping in rig.items():
-        messages.append((f"{prefix}/{channel}", [float(evaluate_channel(mapping, weights))]))
+        messages.append((f"{prefix}/{channel}", [float(evaluate_channel(mapping, weights, vowels))]))
     return messages
 
 
-def vmc_messages(weights: np.ndarray) -> List[Message]:
+def vmc_messages(weights: np.ndarray, vowels=None) -> List[Message]:
     """The ``vmc`` layout for one frame: five ``/VMC/Ext/Blend/Val`` then ``/VMC/Ext/Blend/Apply``."""
     messages: List[Message] = [
-        ("/VMC/Ext/Blend/Val", [name, float(evaluate_channel(VRM_RIG[expression], weights))])
+        ("/VMC/Ext/Blend/Val", [name, float(evaluate_channel(VRM_RIG[expression], weights, vowels))])
         for name, expression in VMC_SHAPES.items()
     ]
     messages.append(("/VMC/Ext/Blend/Apply", []))
@@ -166,7 +166,12 @@ def run_live(
                 if delay > 0:
                     sleep(delay)
             weights = frames.weights[index]
-            messages = vmc_messages(weights) if mode == "vmc" else osc_messages(prefix, frame_time, weights, table)
+            vowels = None if frames.vowels is None else frames.vowels[index]
+            messages = (
+                vmc_messages(weights, vowels)
+                if mode == "vmc"
+                else osc_messages(prefix, frame_time, weights, table, vowels)
+            )
             send(encode_bundle(messages))
             sent += 1
     return sent

@@ -61,10 +61,12 @@ class LipTrack:
     Attributes:
         metadata: Provenance and parameters.
         weights: (frames, 3) kiss, lipsClosed, mouthOpen, stored as float32 as the Node CLI stores them.
+        vowels: (frames, 5) vowel weights a i u e o (float32), or None when the analysis had none.
     """
 
     metadata: TrackMetadata
     weights: np.ndarray
+    vowels: Optional[np.ndarray] = None
 
     @property
     def frame_count(self) -> int:
@@ -98,8 +100,11 @@ class TrackBuilder:
         self.frame_rate = frame_rate
         self.tolerance = tolerance_seconds
         self._parts = []
+        self._vowel_parts = []
         self._count = 0
         self._held = np.zeros(3, dtype=np.float32)
+        self._held_vowels = np.zeros(5, dtype=np.float32)
+        self._with_vowels = False
 
     @property
     def frame_count(self) -> int:
@@ -117,17 +122,28 @@ class TrackBuilder:
             count += 1
         if count > start:
             self._parts.append(np.repeat(self._held[None, :], count - start, axis=0))
+            self._vowel_parts.append(np.repeat(self._held_vowels[None, :], count - start, axis=0))
             self._count = count
 
-    def add_block(self, times, weights) -> None:
-        """Adds analysis frames in time order: their times (s) and (n, 3) weights."""
+    def add_block(self, times, weights, vowels=None) -> None:
+        """Adds analysis frames in time order: their times (s), (n, 3) weights and, when the model gives them, (n, 5)
+        vowel weights (the track then carries them, 0 before the first)."""
         weights = np.asarray(weights, dtype=np.float64)
-        for time, row in zip(np.asarray(times, dtype=np.float64), weights):
+        times = np.asarray(times, dtype=np.float64)
+        if vowels is not None:
+            self._with_vowels = True
+            vowels = np.asarray(vowels, dtype=np.float64)
+        for index, (time, row) in enumerate(zip(times, weights)):
             self._emit_until(float(time), False)
             self._held = row.astype(np.float32)
+            if vowels is not None:
+                self._held_vowels = vowels[index].astype(np.float32)
 
     def finish(self, metadata: TrackMetadata) -> LipTrack:
         """Emits the output frames up to the audio's duration and returns the track."""
         self._emit_until(metadata.duration, True)
         weights = np.concatenate(self._parts) if self._parts else np.zeros((0, 3), dtype=np.float32)
-        return LipTrack(metadata=metadata, weights=weights)
+        vowels = None
+        if self._with_vowels:
+            vowels = np.concatenate(self._vowel_parts) if self._vowel_parts else np.zeros((0, 5), dtype=np.float32)
+        return LipTrack(metadata=metadata, weights=weights, vowels=vowels)

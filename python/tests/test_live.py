@@ -78,7 +78,7 @@ def test_osc_weights_arrive_every_frame(receiver):
         messages = dict((address, arguments) for address, arguments in decode_packet(packet))
         assert np.allclose(messages["/lipsync/weights"], frames.weights[index], atol=1e-7)
         assert messages["/lipsync/time"][0] == pytest.approx(frames.time[index], abs=1e-6)
-        channels = apply_rig(frames.weights[index], "arkit")
+        channels = apply_rig(frames.weights[index], "arkit", frames.vowels[index])
         assert [a for a in messages if a not in ("/lipsync/weights", "/lipsync/time")] == [f"/lipsync/{c}" for c in ARKIT_RIG]
         for channel, value in channels.items():
             assert messages[f"/lipsync/{channel}"][0] == pytest.approx(value, abs=1e-7)
@@ -96,7 +96,8 @@ def test_vmc_blend_values_then_apply(receiver):
         messages = decode_packet(packet)
         assert [address for address, _ in messages] == ["/VMC/Ext/Blend/Val"] * 5 + ["/VMC/Ext/Blend/Apply"]
         assert [arguments[0] for _, arguments in messages[:5]] == ["A", "I", "U", "E", "O"]
-        vrm = apply_rig(frames.weights[index], "vrm")
+        # The five expressions follow the vowel weights (issue 14), which the frames carry under the default model.
+        vrm = apply_rig(frames.weights[index], "vrm", frames.vowels[index])
         for (_, (name, value)) in messages[:5]:
             assert value == pytest.approx(vrm[VMC_SHAPES[name]], abs=1e-7)
 

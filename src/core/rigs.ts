@@ -1,10 +1,14 @@
 import { LipSyncError } from './errors.js';
 import { clamp01, type LipWeights } from './rules.js';
 import { RIGS_TABLE } from './tables/rigs.js';
+import { VOWEL_NAMES, type VowelWeights } from './vowels.js';
 
 /**
- * How one rig channel (a morph target or expression) follows the engine's three weights:
- * `clamp01(bias + kiss·kiss + lipsClosed·lipsClosed + mouthOpen·mouthOpen)`.
+ * How one rig channel (a morph target or expression) follows the engine's weights:
+ * `clamp01(bias + kiss·kiss + lipsClosed·lipsClosed + mouthOpen·mouthOpen + a·a + i·i + u·u + e·e + o·o)`, where
+ * `a i u e o` are the frame's five vowel weights (`frame.vowels`). A frame without vowel weights (the paper model
+ * unless its option `vowels` is on) uses `withoutVowels` instead when the channel has one, else the same sum with
+ * the vowels at 0.
  *
  * A clamped linear combination keeps every table plain data that a person can read, edit and
  * port: the tables live in `src/core/tables/rigs.json`, which the Python twin reads too. Negative
@@ -20,7 +24,31 @@ export interface RigChannelMapping {
   readonly mouthOpen?: number;
   /** Constant term added before the clamp, dimensionless; default 0. */
   readonly bias?: number;
+  /** Coefficient of the vowel weight a (the /a/ of "father"), dimensionless; default 0. */
+  readonly a?: number;
+  /** Coefficient of the vowel weight i (the /i/ of "beat"), dimensionless; default 0. */
+  readonly i?: number;
+  /** Coefficient of the vowel weight u (the /u/ of "food"), dimensionless; default 0. */
+  readonly u?: number;
+  /** Coefficient of the vowel weight e (the /e/ of "bed"), dimensionless; default 0. */
+  readonly e?: number;
+  /** Coefficient of the vowel weight o (the /o/ of "go"), dimensionless; default 0. */
+  readonly o?: number;
+  /**
+   * The mapping for frames without vowel weights (the three weights and bias only); default: this mapping with the
+   * vowels at 0.
+   */
+  readonly withoutVowels?: RigChannelMapping;
 }
+
+/** What a rig reads of a frame: the three weights and, when the frame has them, the five vowel weights. */
+export interface RigWeights extends LipWeights {
+  /** The five vowel weights, each in [0, 1]; absent when the model gives none. */
+  vowels?: Readonly<VowelWeights>;
+}
+
+/** The keys a {@link RigChannelMapping} may hold, besides `withoutVowels`. */
+export const RIG_MAPPING_KEYS = ['kiss', 'lipsClosed', 'mouthOpen', 'bias', ...VOWEL_NAMES] as const;
 
 /** A rig: channel name → how that channel follows the three weights. */
 export type RigMapping = Readonly<Record<string, RigChannelMapping>>;
@@ -83,7 +111,8 @@ export type ChannelOf<Rig extends RigName> = keyof RIGS[Rig] & string;
 /**
  * Resolves a rig name to its table; a mapping object passes through after validation.
  *
- * @throws LipSyncError (`invalid-rig`) for an unknown name, or a mapping with a coefficient that is not a finite number.
+ * @throws LipSyncError (`invalid-rig`) for an unknown name, or a mapping with an unknown key or a coefficient that is
+ *   not a finite number.
  */
 export function resolveRig(rig: RigName | RigMapping): RigMapping {
   if (typeof rig === 'string') {
@@ -98,27 +127,43 @@ export function resolveRig(rig: RigName | RigMapping): RigMapping {
       'invalid-rig',
     );
   }
-  for (const [channel, mapping] of Object.entries(rig)) {
-    if (typeof mapping !== 'object' || mapping === null) {
-      throw new LipSyncError(`rig channel "${channel}" must be an object such as { mouthOpen: 1 }`, 'invalid-rig');
+  for (const [channel, mapping] of Object.entries(rig)) checkMapping(channel, mapping, true);
+  return rig;
+}
+
+const KNOWN_KEYS = new Set<string>(RIG_MAPPING_KEYS);
+
+function checkMapping(channel: string, mapping: unknown, outer: boolean): void {
+  if (typeof mapping !== 'object' || mapping === null) {
+    throw new LipSyncError(`rig channel "${channel}" must be an object such as { mouthOpen: 1 }`, 'invalid-rig');
+  }
+  for (const key of Object.keys(mapping)) {
+    const value = (mapping as Record<string, unknown>)[key];
+    if (key === 'withoutVowels' && outer) {
+      checkMapping(channel, value, false);
+      for (const name of VOWEL_NAMES) {
+        if (Object.prototype.hasOwnProperty.call(value, name)) {
+          throw new LipSyncError(
+            `rig channel "${channel}": withoutVowels is for frames without vowel weights and cannot use "${name}"`,
+            'invalid-rig',
+          );
+        }
+      }
+      continue;
     }
-    for (const key of Object.keys(mapping)) {
-      if (key !== 'kiss' && key !== 'lipsClosed' && key !== 'mouthOpen' && key !== 'bias') {
-        throw new LipSyncError(
-          `rig channel "${channel}" has unknown key "${key}"; expected kiss, lipsClosed, mouthOpen or bias`,
-          'invalid-rig',
-        );
-      }
-      const value = (mapping as Record<string, unknown>)[key];
-      if (typeof value !== 'number' || !Number.isFinite(value)) {
-        throw new LipSyncError(
-          `rig channel "${channel}" key "${key}" must be a finite number, got ${String(value)}`,
-          'invalid-rig',
-        );
-      }
+    if (!KNOWN_KEYS.has(key)) {
+      throw new LipSyncError(
+        `rig channel "${channel}" has unknown key "${key}"; expected kiss, lipsClosed, mouthOpen, bias, the vowels a i u e o${outer ? ' or withoutVowels' : ''}`,
+        'invalid-rig',
+      );
+    }
+    if (typeof value !== 'number' || !Number.isFinite(value)) {
+      throw new LipSyncError(
+        `rig channel "${channel}" key "${key}" must be a finite number, got ${String(value)}`,
+        'invalid-rig',
+      );
     }
   }
-  return rig;
 }
 
 /** The channel names a rig drives, in table order. */
@@ -127,24 +172,35 @@ export function rigChannels(rig: RigName | RigMapping): string[] {
 }
 
 /**
- * Evaluates one channel mapping on a set of weights, clamped to [0, 1]. A NaN weight counts as 0.
+ * Evaluates one channel mapping on a frame's weights, clamped to [0, 1]. A NaN weight counts as 0. A frame without
+ * `vowels` uses the mapping's `withoutVowels` when it has one.
  */
-export function evaluateChannel(mapping: RigChannelMapping, weights: LipWeights): number {
+export function evaluateChannel(mapping: RigChannelMapping, weights: RigWeights): number {
+  const vowels = weights.vowels;
+  if (!vowels && mapping.withoutVowels) return evaluateChannel(mapping.withoutVowels, weights);
   const kiss = clamp01(weights.kiss);
   const lipsClosed = clamp01(weights.lipsClosed);
   const mouthOpen = clamp01(weights.mouthOpen);
-  return clamp01(
+  let sum =
     (mapping.bias ?? 0) +
-      (mapping.kiss ?? 0) * kiss +
-      (mapping.lipsClosed ?? 0) * lipsClosed +
-      (mapping.mouthOpen ?? 0) * mouthOpen,
-  );
+    (mapping.kiss ?? 0) * kiss +
+    (mapping.lipsClosed ?? 0) * lipsClosed +
+    (mapping.mouthOpen ?? 0) * mouthOpen;
+  if (vowels) {
+    // Added in a i u e o order, as the Python twin does.
+    for (const name of VOWEL_NAMES) {
+      const coefficient = mapping[name];
+      if (coefficient !== undefined) sum += coefficient * clamp01(vowels[name]);
+    }
+  }
+  return clamp01(sum);
 }
 
 /**
- * Maps the engine's three weights onto every channel of a rig.
+ * Maps a frame's weights (the three, and the five vowel weights when it has them) onto every channel of a rig.
  *
- * @param weights - The engine's weights, each in [0, 1] (values outside are clamped, NaN counts as 0).
+ * @param weights - The engine's weights, each in [0, 1] (values outside are clamped, NaN counts as 0): a frame, or
+ *   any object with kiss, lipsClosed, mouthOpen and optionally `vowels`.
  * @param rig - A built-in rig name or a custom {@link RigMapping}. A custom mapping is not re-validated on
  *   every call (that would allocate per frame): check it once with {@link resolveRig}. A non-numeric
  *   coefficient still cannot leak a NaN, since the clamp maps NaN to 0.
@@ -157,7 +213,7 @@ export function evaluateChannel(mapping: RigChannelMapping, weights: LipWeights)
  * ```
  */
 export function applyRig(
-  weights: LipWeights,
+  weights: RigWeights,
   rig: RigName | RigMapping,
   out: Record<string, number> = {},
 ): Record<string, number> {

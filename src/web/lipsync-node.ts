@@ -8,6 +8,7 @@ import {
   type ResolvedOptions,
 } from '../core/options.js';
 import type { LipWeights } from '../core/rules.js';
+import type { VowelWeights } from '../core/vowels.js';
 import { readDefaultFeatures, type DefaultModelFeatures } from '../core/default-model.js';
 import { LipSyncError } from '../core/errors.js';
 import { DEFAULT_PRESET, PRESETS } from '../core/presets.js';
@@ -47,6 +48,11 @@ export interface WebLipSyncFrame extends LipWeights {
   features?: DefaultModelFeatures;
   /** Processed spectrum Ŷ[k], when `includeSpectrum` is set. */
   spectrum?: Float64Array;
+  /**
+   * The five vowel weights a i u e o, each in [0, 1], when the option `vowels` is on (by default under the `default`
+   * model; the analyser backend, which runs the paper's rules on an AnalyserNode, has none).
+   */
+  vowels?: VowelWeights;
 }
 
 /** Events of a {@link LipSyncNode}. */
@@ -389,6 +395,7 @@ export class LipSyncNode {
     if (latest.energies) frame.energies = latest.energies.slice();
     if (latest.features) frame.features = { ...latest.features };
     if (latest.spectrum) frame.spectrum = latest.spectrum.slice();
+    if (latest.vowels) frame.vowels = { ...latest.vowels };
     return frame;
   }
 
@@ -451,6 +458,7 @@ export class LipSyncNode {
     latest.kiss = 0;
     latest.lipsClosed = 0;
     latest.mouthOpen = 0;
+    if (latest.vowels) latest.vowels.a = latest.vowels.i = latest.vowels.u = latest.vowels.e = latest.vowels.o = 0;
     this.backendImpl.discardPending();
   }
 

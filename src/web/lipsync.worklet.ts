@@ -16,6 +16,8 @@ import {
   type FromProcessor,
   type ProcessorConfig,
   type ToProcessor,
+  VOWEL_SLOT,
+  writeVowels,
 } from './protocol.js';
 import { ZeroRunDetector } from './silence.js';
 
@@ -152,6 +154,7 @@ class LipSyncProcessor extends AudioWorkletProcessor {
       frames[at + 2] = frame.kiss;
       frames[at + 3] = frame.lipsClosed;
       frames[at + 4] = frame.mouthOpen;
+      writeVowels(frame.vowels, frames, at);
       Atomics.store(this.sharedInts, 0, written + 1);
       return;
     }
@@ -167,6 +170,8 @@ class LipSyncProcessor extends AudioWorkletProcessor {
     batch[at++] = frame.kiss;
     batch[at++] = frame.lipsClosed;
     batch[at++] = frame.mouthOpen;
+    writeVowels(frame.vowels, batch, at - VOWEL_SLOT);
+    at += FRAME_HEADER - VOWEL_SLOT;
     if (frame.energies) batch.set(frame.energies, at);
     if (frame.spectrum) batch.set(frame.spectrum, at + energies);
     this.batchCount++;

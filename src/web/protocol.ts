@@ -1,4 +1,5 @@
 import type { LipSyncOptions } from '../core/options.js';
+import type { VowelWeights } from '../core/vowels.js';
 
 /** @internal Name under which the processor registers itself in the AudioWorkletGlobalScope. */
 export const PROCESSOR_NAME = 'lipsync-live';
@@ -6,9 +7,41 @@ export const PROCESSOR_NAME = 'lipsync-live';
 /**
  * Values per frame record in messages and in the shared ring, before the optional energies
  * and spectrum: time (s since the node began), contextTime (s on the context clock),
- * kiss, lipsClosed, mouthOpen.
+ * kiss, lipsClosed, mouthOpen, then the five vowel weights a i u e o (NaN when the frame has none).
  */
-export const FRAME_HEADER = 5;
+export const FRAME_HEADER = 10;
+
+/** Index in a frame record of the first vowel weight (a; then i, u, e, o). */
+export const VOWEL_SLOT = 5;
+
+/** Writes a frame's vowel weights into a record at `at` (its start), NaN when it has none. */
+export function writeVowels(vowels: Readonly<VowelWeights> | undefined, data: Float64Array, at: number): void {
+  const slot = at + VOWEL_SLOT;
+  data[slot] = vowels ? vowels.a : Number.NaN;
+  data[slot + 1] = vowels ? vowels.i : Number.NaN;
+  data[slot + 2] = vowels ? vowels.u : Number.NaN;
+  data[slot + 3] = vowels ? vowels.e : Number.NaN;
+  data[slot + 4] = vowels ? vowels.o : Number.NaN;
+}
+
+/**
+ * Reads the vowel weights of the record at `at` into `target.vowels` (an object kept and updated in place), or
+ * deletes `target.vowels` when the record has none.
+ */
+export function readVowels(data: Float64Array, at: number, target: { vowels?: VowelWeights }): void {
+  const slot = at + VOWEL_SLOT;
+  const a = data[slot] as number;
+  if (Number.isNaN(a)) {
+    delete target.vowels;
+    return;
+  }
+  const vowels = (target.vowels ??= { a: 0, i: 0, u: 0, e: 0, o: 0 });
+  vowels.a = a;
+  vowels.i = data[slot + 1] as number;
+  vowels.u = data[slot + 2] as number;
+  vowels.e = data[slot + 3] as number;
+  vowels.o = data[slot + 4] as number;
+}
 
 /** Frames the shared ring holds; the main thread must read at least this often (0.68 s at hop 128, 48 kHz). */
 export const SHARED_CAPACITY = 256;

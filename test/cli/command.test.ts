@@ -4,7 +4,7 @@ import { join } from 'node:path';
 import { describe, expect, it, vi } from 'vitest';
 import * as THREE from 'three';
 import { analyzeBuffer, DEFAULT_PRESET, OfflineAnalysis, PRESETS, PRESET_NAMES } from '../../src/core/index.js';
-import { FORMAT_NAMES } from '../../src/core/formats/index.js';
+import { EXPORTERS, FORMAT_NAMES, TrackBuilder } from '../../src/core/formats/index.js';
 import { RIGS, RIG_NAMES } from '../../src/core/rigs.js';
 import { readWav } from '../helpers/wav.js';
 import { buildWav } from '../helpers/wav-builder.js';
@@ -385,4 +385,40 @@ describe('lipsync analyze: progress bar on a terminal', () => {
       expect(run.stdout).toMatch(/lipsync-live: 2 done, 0 failed/);
     },
   );
+});
+
+describe('analyze --rig vrm (issue 14)', () => {
+  it('writes time,aa,ih,ou,ee,oh from the vowel weights, as the library computes them', () => {
+    const run = runCli(['analyze', speech44, '--rig', 'vrm', '-f', 'csv', '--frame-rate', '100']);
+    expect(run.status).toBe(0);
+    const lines = run.stdout.trim().split('\n');
+    expect(lines[0]).toBe('time,aa,ih,ou,ee,oh');
+    // The same audio through the library: the offline frames of the default preset, held at 100 frames/s.
+    const { sampleRate, samples } = readWav(speech44);
+    const frames = analyzeBuffer(samples, sampleRate, { preset: DEFAULT_PRESET });
+    const builder = new TrackBuilder(100, 0.5 / sampleRate);
+    for (const frame of frames) builder.add(frame);
+    const track = builder.finish({
+      source: 'speech-44100.wav',
+      duration: samples.length / sampleRate,
+      sampleRate,
+      frameRate: 100,
+      preset: DEFAULT_PRESET,
+      params: {},
+      generator: 'test',
+    });
+    const expected = [...EXPORTERS.csv.export(track, { rigName: 'vrm', rig: RIGS.vrm })].join('').trim().split('\n');
+    expect(lines).toEqual(expected);
+    // Each expression is the matching vowel weight: aa is a, ee is e, and so on.
+    const rows = lines.slice(1).map((line) => line.split(',').map(Number));
+    rows.forEach((row, k) => {
+      const v = track.vowels as NonNullable<typeof track.vowels>;
+      expect(row.slice(1)).toEqual(['a', 'i', 'u', 'e', 'o'].map((n) => Number((v[n as 'a'][k] as number).toFixed(4))));
+    });
+    // "Bob bought a blue balloon…": rounded vowels lead, and more than one expression leads somewhere.
+    const leaders = new Set(
+      rows.filter((r) => Math.max(...r.slice(1)) > 0.3).map((r) => r.slice(1).indexOf(Math.max(...r.slice(1)))),
+    );
+    expect(leaders.size).toBeGreaterThanOrEqual(3);
+  });
 });

@@ -160,3 +160,66 @@ describe('resolveRig errors', () => {
     expect(() => resolveRig('toString' as never)).toThrow(/unknown rig/);
   });
 });
+
+describe('the vowel channels (issue 14)', () => {
+  const vowel = (name: 'a' | 'i' | 'u' | 'e' | 'o', level = 1) => ({
+    kiss: name === 'u' || name === 'o' ? 0.6 : 0,
+    lipsClosed: 0,
+    mouthOpen: name === 'a' ? 0.9 : 0.3,
+    vowels: { a: 0, i: 0, u: 0, e: 0, o: 0, [name]: level },
+  });
+
+  it('drive the five VRM expressions and the five Oculus vowel visemes one to one', () => {
+    const pairs = [
+      ['a', 'aa', 'viseme_aa'],
+      ['i', 'ih', 'viseme_I'],
+      ['u', 'ou', 'viseme_U'],
+      ['e', 'ee', 'viseme_E'],
+      ['o', 'oh', 'viseme_O'],
+    ] as const;
+    for (const [name, vrm, oculus] of pairs) {
+      const values = applyRig(vowel(name, 0.8), 'vrm', {});
+      expect(values).toEqual({ aa: 0, ih: 0, ou: 0, ee: 0, oh: 0, [vrm]: 0.8 });
+      const visemes = applyRig(vowel(name, 0.8), 'oculus', {});
+      expect(visemes[oculus]).toBe(0.8);
+      for (const other of pairs) if (other[2] !== oculus) expect(visemes[other[2]]).toBe(0);
+    }
+  });
+
+  it('spread ARKit’s mouth for /i e/ (mouthStretch*, mouthSmile*) and tell a funnelled /o/ from a puckered /u/', () => {
+    const i = applyRig(vowel('i'), 'arkit', {});
+    const e = applyRig(vowel('e'), 'arkit', {});
+    const o = applyRig(vowel('o'), 'arkit', {});
+    const u = applyRig(vowel('u'), 'arkit', {});
+    for (const side of ['Left', 'Right']) {
+      expect(i[`mouthStretch${side}`]).toBeGreaterThan(e[`mouthStretch${side}`] as number);
+      expect(e[`mouthStretch${side}`]).toBeGreaterThan(0);
+      expect(i[`mouthSmile${side}`]).toBeGreaterThan(0);
+      expect(o[`mouthStretch${side}`]).toBe(0);
+    }
+    expect(o.mouthFunnel).toBeGreaterThan(o.mouthPucker as number);
+    expect(u.mouthPucker).toBeGreaterThan(u.mouthFunnel as number);
+  });
+
+  it('fall back to the linear mix of the three weights on frames without vowel weights (the paper model)', () => {
+    // Without `vowels`, VRM aa is the old mouthOpen − 0.6·kiss: a paper-preset mouth still opens.
+    expect(evaluateChannel(VRM_RIG.aa, open)).toBe(1);
+    expect(evaluateChannel(VRM_RIG.ou, kiss)).toBe(0.9);
+    expect(evaluateChannel(OCULUS_RIG.viseme_aa, open)).toBe(1);
+    expect(applyRig(open, 'arkit', {}).mouthSmileLeft).toBe(0);
+    // With vowel weights the same frame follows them instead.
+    expect(evaluateChannel(VRM_RIG.aa, { ...open, vowels: { a: 0.25, i: 0, u: 0, e: 0, o: 0 } })).toBe(0.25);
+    expect(evaluateChannel(ARKIT_RIG.jawOpen, { ...open, vowels: { a: 0, i: 1, u: 0, e: 0, o: 0 } })).toBe(0.7);
+  });
+
+  it('are validated: vowel keys are numbers, withoutVowels holds no vowels, unknown keys are refused', () => {
+    expect(resolveRig({ jaw: { a: 1, o: 0.5, withoutVowels: { mouthOpen: 1 } } })).toBeDefined();
+    expect(() => resolveRig({ jaw: { a: 'x' as unknown as number } })).toThrow(
+      /^lipsync-live: rig channel "jaw" key "a" must be a finite number/,
+    );
+    expect(() => resolveRig({ jaw: { withoutVowels: { a: 1 } } })).toThrow(/withoutVowels .* cannot use "a"/);
+    expect(() => resolveRig({ jaw: { y: 1 } })).toThrow(
+      /unknown key "y"; expected kiss, lipsClosed, mouthOpen, bias, the vowels a i u e o or withoutVowels/,
+    );
+  });
+});

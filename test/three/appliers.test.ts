@@ -80,7 +80,7 @@ describe('detectRig', () => {
     ]);
     const teeth = meshWithTargets(['jawOpen', 'mouthClose'], 'teeth');
     const model = new Group().add(face, teeth);
-    expect(detectRig(model)).toEqual({ rig: 'arkit', matched: 14, total: 14 });
+    expect(detectRig(model)).toEqual({ rig: 'arkit', matched: 16, total: 16 });
   });
 
   it('prefers the paper rig on a head that also carries ARKit aliases', () => {

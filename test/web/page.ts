@@ -17,6 +17,8 @@ export interface PlainFrame {
   energies?: number[];
   /** Length and sum of the finite values of the spectrum, a checksum that keeps the payload small. */
   spectrum?: { length: number; sum: number };
+  /** The five vowel weights a i u e o, when the frame has them. */
+  vowels?: { a: number; i: number; u: number; e: number; o: number };
 }
 
 function spectrumChecksum(spectrum: ArrayLike<number>): { length: number; sum: number } {
@@ -37,6 +39,7 @@ export function plain(frame: WebLipSyncFrame): PlainFrame {
   };
   if (frame.energies) out.energies = [...frame.energies];
   if (frame.spectrum) out.spectrum = spectrumChecksum(frame.spectrum);
+  if (frame.vowels) out.vowels = { ...frame.vowels };
   return out;
 }
 

@@ -2,7 +2,9 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import {
   analyzeBuffer,
   LipSyncEngine,
+  VOWEL_NAMES,
   copyFrame,
+  resolveOptions,
   type LipSyncFrame,
   type LipSyncOptions,
 } from '../../src/core/index.js';
@@ -78,6 +80,12 @@ describe.each(BROWSERS)('%s', (name) => {
         pcm: speech44,
         options: { frameRate: 90, smoothing: 0.3 },
       },
+      {
+        name: 'paper preset with the opt-in vowels at 44.1 kHz',
+        url: '/speech-44100.f32',
+        pcm: speech44,
+        options: { preset: 'paper', vowels: true },
+      },
     ];
     for (const { name, url, pcm, options } of cases) {
       it(
@@ -102,6 +110,15 @@ describe.each(BROWSERS)('%s', (name) => {
           expect(result.frames.length).toBeGreaterThanOrEqual(expected.length);
           for (const extra of result.frames.slice(expected.length)) expect(extra.time).toBeGreaterThan(duration);
           expect(maxWeightDifference(result.frames, expected)).toBeLessThanOrEqual(1e-4);
+          // The five vowel weights cross the worklet boundary with the frame, when the model gives them.
+          const vowelsExpected = expected[0]?.vowels !== undefined;
+          expect(vowelsExpected).toBe(resolveOptions(options).vowels);
+          for (let i = 0; i < expected.length; i++) {
+            const want = (expected[i] as LipSyncFrame).vowels;
+            const got = result.frames[i]?.vowels;
+            if (!want) expect(got).toBeUndefined();
+            else for (const v of VOWEL_NAMES) expect(Math.abs((got?.[v] ?? NaN) - want[v])).toBeLessThanOrEqual(1e-4);
+          }
           for (let i = 0; i < expected.length; i++) {
             expect(result.frames[i]?.time).toBeCloseTo((expected[i] as LipSyncFrame).time, 9);
             expect(result.frames[i]?.contextTime).toBeCloseTo((expected[i] as LipSyncFrame).time, 9);

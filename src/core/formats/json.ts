@@ -1,5 +1,4 @@
-import type { RigChannelMapping } from '../rigs.js';
-import type { LipWeights } from '../rules.js';
+import type { RigChannelMapping, RigWeights } from '../rigs.js';
 import { ROWS_PER_CHUNK, fixed4, type Exporter } from './exporter.js';
 import { rigRow } from './table.js';
 import { frameTime, type LipTrack } from './track.js';
@@ -23,7 +22,7 @@ export const jsonExporter: Exporter = {
     let chunk =
       `{\n  "formatVersion": ${JSON_FORMAT_VERSION},\n  "metadata": ${JSON.stringify(metadata)},\n` +
       `  "channels": ${JSON.stringify(names)},\n  "frames": [`;
-    const weights: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+    const weights: RigWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
     const row = new Float64Array(names.length);
     for (let k = 0; k < track.frameCount; k++) {
       rigRow(track, k, mappings, weights, row);

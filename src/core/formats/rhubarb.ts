@@ -1,3 +1,4 @@
+import type { RigWeights } from '../rigs.js';
 import { PRESETS, type ModelName, type PresetName } from '../presets.js';
 import type { LipWeights } from '../rules.js';
 import type { Exporter } from './exporter.js';
@@ -145,7 +146,7 @@ export function mouthCues(track: LipTrack, options: MouthCueOptions = {}): Mouth
   const extended = options.extendedShapes ?? 'GHX';
   const thresholds = options.thresholds ?? thresholdsForPreset(track.metadata.preset);
   const { frameRate, duration } = track.metadata;
-  const weights: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+  const weights: RigWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
   const runs: MouthCue[] = [];
   const pushRun = (value: MouthShape | 'rest', start: number, end: number): void => {
     const last = runs[runs.length - 1];

@@ -1,5 +1,4 @@
-import { evaluateChannel, type RigChannelMapping } from '../rigs.js';
-import type { LipWeights } from '../rules.js';
+import { evaluateChannel, type RigChannelMapping, type RigWeights } from '../rigs.js';
 import { ROWS_PER_CHUNK, fixed4, type ExportContext, type Exporter } from './exporter.js';
 import { frameTime, frameWeights, type LipTrack } from './track.js';
 
@@ -11,7 +10,7 @@ export function rigRow(
   track: LipTrack,
   index: number,
   mappings: readonly RigChannelMapping[],
-  weights: LipWeights,
+  weights: RigWeights,
   row: Float64Array,
 ): void {
   frameWeights(track, index, weights);
@@ -21,7 +20,7 @@ export function rigRow(
 function* delimited(track: LipTrack, context: ExportContext, separator: string): Iterable<string> {
   const names = Object.keys(context.rig);
   const mappings = names.map((name) => context.rig[name] as RigChannelMapping);
-  const weights: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+  const weights: RigWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
   const row = new Float64Array(names.length);
   let chunk = ['time', ...names].join(separator) + '\n';
   for (let k = 0; k < track.frameCount; k++) {

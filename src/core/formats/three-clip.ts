@@ -1,5 +1,4 @@
-import { evaluateChannel, type RigChannelMapping } from '../rigs.js';
-import type { LipWeights } from '../rules.js';
+import { evaluateChannel, type RigChannelMapping, type RigWeights } from '../rigs.js';
 import { fixed4, type Exporter } from './exporter.js';
 import { frameTime, frameWeights, type LipTrack } from './track.js';
 
@@ -25,7 +24,7 @@ export const threeClipExporter: Exporter = {
     for (let k = 0; k < track.frameCount; k++) times[k] = fixed4(frameTime(track, k));
     const timesText = times.join(',');
     yield `{"name":${JSON.stringify(clipName)},"duration":${fixed4(track.metadata.duration)},"blendMode":${NORMAL_BLEND_MODE},"tracks":[`;
-    const weights: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+    const weights: RigWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
     for (let c = 0; c < names.length; c++) {
       const mapping = mappings[c] as RigChannelMapping;
       const values: string[] = new Array<string>(track.frameCount);

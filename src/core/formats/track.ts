@@ -1,4 +1,6 @@
 import type { LipWeights } from '../rules.js';
+import type { RigWeights } from '../rigs.js';
+import { VOWEL_NAMES, type VowelWeights } from '../vowels.js';
 
 /** Where a baked track came from and how it was made; every exporter writes what its format can hold. */
 export interface TrackMetadata {
@@ -26,7 +28,8 @@ export interface TrackMetadata {
 }
 
 /**
- * A baked track: the three paper weights sampled at a fixed output frame rate.
+ * A baked track: the three paper weights (and the five vowel weights, when the model gave them) sampled at a fixed
+ * output frame rate.
  * Frame `k` (k = 0 … frameCount − 1) is at time `k / frameRate` seconds.
  */
 export interface LipTrack {
@@ -40,6 +43,8 @@ export interface LipTrack {
   readonly lipsClosed: Float32Array;
   /** Mouth-open weight per output frame, in [0, 1]. */
   readonly mouthOpen: Float32Array;
+  /** The five vowel weights per output frame, in [0, 1]; absent when the frames had none. */
+  readonly vowels?: Readonly<Record<keyof VowelWeights, Float32Array>>;
 }
 
 /** Time in seconds of output frame `index` of a track. */
@@ -47,11 +52,19 @@ export function frameTime(track: LipTrack, index: number): number {
   return index / track.metadata.frameRate;
 }
 
-/** Reads the weights of output frame `index` into `out` and returns it. */
-export function frameWeights(track: LipTrack, index: number, out: LipWeights): LipWeights {
+/**
+ * Reads the weights of output frame `index` into `out` and returns it: the three, and the five vowel weights into
+ * `out.vowels` (an object kept and reused) when the track has them.
+ */
+export function frameWeights(track: LipTrack, index: number, out: RigWeights): RigWeights {
   out.kiss = track.kiss[index] as number;
   out.lipsClosed = track.lipsClosed[index] as number;
   out.mouthOpen = track.mouthOpen[index] as number;
+  const vowels = track.vowels;
+  if (vowels) {
+    const into = (out.vowels ??= { a: 0, i: 0, u: 0, e: 0, o: 0 }) as VowelWeights;
+    for (const name of VOWEL_NAMES) into[name] = vowels[name][index] as number;
+  } else delete out.vowels;
   return out;
 }
 
@@ -77,8 +90,10 @@ export class TrackBuilder {
   private kiss = new Float32Array(1024);
   private lipsClosed = new Float32Array(1024);
   private mouthOpen = new Float32Array(1024);
+  private vowels: Record<keyof VowelWeights, Float32Array> | null = null;
   private count = 0;
   private held: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+  private readonly heldVowels: VowelWeights = { a: 0, i: 0, u: 0, e: 0, o: 0 };
 
   private readonly tolerance: number;
 
@@ -106,13 +121,18 @@ export class TrackBuilder {
   /**
    * Adds one analysis frame; frames must come in time order.
    *
-   * @param frame - Its `time` (seconds, end of the analysed audio) and weights; copied, so the engine's reused frame is fine.
+   * @param frame - Its `time` (seconds, end of the analysed audio) and weights (with `vowels` when the model gives
+   *   them: the track then carries them from its first frame on, 0 before); copied, so the engine's reused frame is fine.
    */
-  add(frame: Readonly<LipWeights> & { readonly time: number }): void {
+  add(frame: Readonly<RigWeights> & { readonly time: number }): void {
     this.emitUntil(frame.time, false);
     this.held.kiss = frame.kiss;
     this.held.lipsClosed = frame.lipsClosed;
     this.held.mouthOpen = frame.mouthOpen;
+    if (frame.vowels) {
+      this.vowels ??= vowelArrays(this.kiss.length);
+      for (const name of VOWEL_NAMES) this.heldVowels[name] = frame.vowels[name];
+    }
   }
 
   /**
@@ -128,6 +148,16 @@ export class TrackBuilder {
       kiss: this.kiss.subarray(0, this.count),
       lipsClosed: this.lipsClosed.subarray(0, this.count),
       mouthOpen: this.mouthOpen.subarray(0, this.count),
+      ...(this.vowels
+        ? {
+            vowels: Object.fromEntries(
+              VOWEL_NAMES.map((name) => [
+                name,
+                (this.vowels as Record<string, Float32Array>)[name]!.subarray(0, this.count),
+              ]),
+            ) as Record<keyof VowelWeights, Float32Array>,
+          }
+        : {}),
     };
   }
 
@@ -144,12 +174,21 @@ export class TrackBuilder {
       this.kiss = grow(this.kiss);
       this.lipsClosed = grow(this.lipsClosed);
       this.mouthOpen = grow(this.mouthOpen);
+      if (this.vowels) for (const name of VOWEL_NAMES) this.vowels[name] = grow(this.vowels[name]);
     }
+    if (this.vowels) for (const name of VOWEL_NAMES) this.vowels[name][this.count] = this.heldVowels[name];
     this.kiss[this.count] = this.held.kiss;
     this.lipsClosed[this.count] = this.held.lipsClosed;
     this.mouthOpen[this.count] = this.held.mouthOpen;
     this.count++;
   }
+}
+
+function vowelArrays(length: number): Record<keyof VowelWeights, Float32Array> {
+  return Object.fromEntries(VOWEL_NAMES.map((name) => [name, new Float32Array(length)])) as Record<
+    keyof VowelWeights,
+    Float32Array
+  >;
 }
 
 function grow(array: Float32Array): Float32Array<ArrayBuffer> {

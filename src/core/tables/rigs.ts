@@ -15,10 +15,10 @@ export const RIGS_TABLE = {
     jawOpen: { mouthOpen: 0.7 },
     /** Lips meet while the jaw is slightly open, so a pressed /m/ in "mama" seals despite the open jaw. */
     mouthClose: { lipsClosed: 0.3 },
-    /** Lips form an open tube: the /o/ of "go", the /ʃ/ of "shoe". */
-    mouthFunnel: { kiss: 0.5, mouthOpen: 0.2 },
-    /** Lips pursed forward and narrow: the /u/ of "food", the /w/ of "we"; an open jaw loosens it. */
-    mouthPucker: { kiss: 0.8, mouthOpen: -0.2 },
+    /** Lips form an open tube: the /o/ of "go" (the vowel weight o), a little of the /u/ and of any rounding such as the /ʃ/ of "shoe". */
+    mouthFunnel: { o: 0.6, u: 0.2, kiss: 0.2, withoutVowels: { kiss: 0.5, mouthOpen: 0.2 } },
+    /** Lips pursed forward and narrow: the /u/ of "food" (the vowel weight u), a little of the /o/ and of any rounding such as the /w/ of "we". */
+    mouthPucker: { u: 0.8, o: 0.2, kiss: 0.2, withoutVowels: { kiss: 0.8, mouthOpen: -0.2 } },
     /** Left half of the lips pressed together: the /p/ of "pop", the /f/ of "fish". */
     mouthPressLeft: { lipsClosed: 0.6 },
     /** Right half of the lips pressed together: the /p/ of "pop", the /f/ of "fish". */
@@ -35,10 +35,14 @@ export const RIGS_TABLE = {
     mouthUpperUpLeft: { mouthOpen: 0.2, lipsClosed: -0.2 },
     /** Upper lip raised (right) on open vowels: the /æ/ of "cat". */
     mouthUpperUpRight: { mouthOpen: 0.2, lipsClosed: -0.2 },
-    /** Mouth corners pulled sideways (left) when the lips spread instead of rounding: the /i/ of "see". */
-    mouthStretchLeft: { mouthOpen: 0.15, kiss: -0.3 },
-    /** Mouth corners pulled sideways (right) when the lips spread instead of rounding: the /i/ of "see". */
-    mouthStretchRight: { mouthOpen: 0.15, kiss: -0.3 },
+    /** Mouth corners pulled sideways (left): the spread /i/ of "see" (the vowel weight i) and, less, the /e/ of "bed"; rounding cancels it. */
+    mouthStretchLeft: { i: 0.5, e: 0.3, kiss: -0.3, withoutVowels: { mouthOpen: 0.15, kiss: -0.3 } },
+    /** Mouth corners pulled sideways (right): the spread /i/ of "see" (the vowel weight i) and, less, the /e/ of "bed"; rounding cancels it. */
+    mouthStretchRight: { i: 0.5, e: 0.3, kiss: -0.3, withoutVowels: { mouthOpen: 0.15, kiss: -0.3 } },
+    /** Mouth corners raised (left) a little on spread vowels: the /i/ of "see" and the /e/ of "bed" (speech needs far less than a smile). */
+    mouthSmileLeft: { i: 0.3, e: 0.15 },
+    /** Mouth corners raised (right) a little on spread vowels: the /i/ of "see" and the /e/ of "bed" (speech needs far less than a smile). */
+    mouthSmileRight: { i: 0.3, e: 0.15 },
   },
   oculus: {
     /** Silence, the neutral mouth: 1 when all weights are 0, gone once any weight passes 0.5. */
@@ -61,27 +65,27 @@ export const RIGS_TABLE = {
     viseme_nn: { mouthOpen: 0.2, lipsClosed: 0.1 },
     /** Slightly rounded /r/: the "r" of "red". */
     viseme_RR: { kiss: 0.35, mouthOpen: 0.1 },
-    /** Open vowel /a/: the "a" of "father"; rounding turns it into "O". */
-    viseme_aa: { mouthOpen: 1, kiss: -0.6 },
-    /** Mid vowel /e/: the "e" of "bed", open with the lips spread. */
-    viseme_E: { mouthOpen: 0.5, lipsClosed: 0.3, kiss: -0.4 },
-    /** Close front vowel /i/: the "ee" of "see", lips spread and nearly closed. */
-    viseme_I: { lipsClosed: 0.5, mouthOpen: 0.2, kiss: -0.5 },
-    /** Rounded open vowel /o/: the "o" of "go". */
-    viseme_O: { kiss: 0.7, mouthOpen: 0.5 },
-    /** Rounded close vowel /u/: the "oo" of "food", the jaw nearly closed. */
-    viseme_U: { kiss: 1, mouthOpen: -0.4 },
+    /** The open /a/ of "father": the vowel weight a (without vowel weights: mouthOpen less the rounding). */
+    viseme_aa: { a: 1, withoutVowels: { mouthOpen: 1, kiss: -0.6 } },
+    /** The /e/ of "bed": the vowel weight e (without vowel weights: a half-open mouth, lips a little pressed). */
+    viseme_E: { e: 1, withoutVowels: { mouthOpen: 0.5, lipsClosed: 0.3, kiss: -0.4 } },
+    /** The /i/ of "beat": the vowel weight i (without vowel weights: spread lips from the fricative weight). */
+    viseme_I: { i: 1, withoutVowels: { lipsClosed: 0.5, mouthOpen: 0.2, kiss: -0.5 } },
+    /** The /o/ of "go": the vowel weight o (without vowel weights: rounded lips, open jaw). */
+    viseme_O: { o: 1, withoutVowels: { kiss: 0.7, mouthOpen: 0.5 } },
+    /** The /u/ of "food": the vowel weight u (without vowel weights: rounded lips, closing jaw). */
+    viseme_U: { u: 1, withoutVowels: { kiss: 1, mouthOpen: -0.4 } },
   },
   vrm: {
-    /** Open /a/: the "a" of "father"; fades as the lips round. */
-    aa: { mouthOpen: 1, kiss: -0.6 },
-    /** Close spread /i/: the "ee" of "see"; the pressed-lips weight of fricatives shows as a narrow spread mouth. */
-    ih: { lipsClosed: 0.5, kiss: -0.5 },
-    /** Rounded close /u/: the "oo" of "food". */
-    ou: { kiss: 0.9, mouthOpen: -0.3 },
-    /** Mid spread /e/: the "e" of "bed". */
-    ee: { mouthOpen: 0.4, lipsClosed: 0.3, kiss: -0.4 },
-    /** Rounded open /o/: the "o" of "go". */
-    oh: { kiss: 0.6, mouthOpen: 0.5 },
+    /** The /a/ of "father", "cat", "nut" (VRM 0.x: A): the vowel weight a. Without vowel weights (the paper model), mouthOpen less the rounding. */
+    aa: { a: 1, withoutVowels: { mouthOpen: 1, kiss: -0.6 } },
+    /** The /i/ of "beat", "bit" (VRM 0.x: I): the vowel weight i. Without vowel weights, the fricative-driven lipsClosed less the rounding. */
+    ih: { i: 1, withoutVowels: { lipsClosed: 0.5, kiss: -0.5 } },
+    /** The /u/ of "food", "book" (VRM 0.x: U): the vowel weight u. Without vowel weights, kiss with a closing jaw. */
+    ou: { u: 1, withoutVowels: { kiss: 0.9, mouthOpen: -0.3 } },
+    /** The /e/ of "bed", "bait" (VRM 0.x: E): the vowel weight e. Without vowel weights, a half-open unrounded mouth. */
+    ee: { e: 1, withoutVowels: { mouthOpen: 0.4, lipsClosed: 0.3, kiss: -0.4 } },
+    /** The /o/ of "go", "thought" (VRM 0.x: O): the vowel weight o. Without vowel weights, kiss with an open jaw. */
+    oh: { o: 1, withoutVowels: { kiss: 0.6, mouthOpen: 0.5 } },
   },
 } as const;

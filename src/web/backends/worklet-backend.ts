@@ -8,6 +8,7 @@ import {
   SHARED_BYTES,
   SHARED_CAPACITY,
   SHARED_HEADER_INTS,
+  readVowels,
   type FromProcessor,
   type ProcessorConfig,
   type ToProcessor,
@@ -237,5 +238,6 @@ export class WorkletBackend implements FrameBackend {
     latest.kiss = data[at + 2] as number;
     latest.lipsClosed = data[at + 3] as number;
     latest.mouthOpen = data[at + 4] as number;
+    readVowels(data, at, latest);
   }
 }
