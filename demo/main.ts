@@ -4,7 +4,7 @@
 // the three.js appliers.
 import { Box3, Color, PerspectiveCamera, Scene, Timer, Vector3, WebGLRenderer, type Object3D } from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
-import { LipSyncError, PRESETS, PRESET_NAMES, type PresetName } from '../src/core/index.js';
+import { LipSyncError, PRESETS, PRESET_NAMES, VOWEL_NAMES, type PresetName } from '../src/core/index.js';
 import { DEFAULT_MODEL_TUNING } from '../src/core/default-model.js';
 import {
   DEFAULT_VISUAL_LEAD_MS,
@@ -26,6 +26,7 @@ import {
   createApplier,
   createHead,
   createHeadLights,
+  HEAD_VOWEL_RIG,
   type LipSyncApplier,
   type LipSyncHead,
 } from '../src/three/index.js';
@@ -33,6 +34,8 @@ import {
 // in the dev server and in the static build alike.
 import workletUrl from '../src/web/lipsync.worklet.ts?worker&url';
 
+/** The badge of the built-in head: the paper's three targets and the five vowel targets (HEAD_VOWEL_RIG). */
+const BUILT_IN_RIG_LABEL = 'built-in head · rig paper + vowels aa ih ou ee oh';
 const TIMELINE_SECONDS = 6;
 const TIMELINE_POINTS = 360;
 const SPECTRUM_MAX_HZ = 8000;
@@ -95,7 +98,7 @@ const camera = new PerspectiveCamera(22, 1, 0.05, 100);
 
 const head: LipSyncHead = createHead({ detail: 0.75 });
 let model: Object3D = head.root;
-let applier: LipSyncApplier = createApplier(head.root);
+let applier: LipSyncApplier = createApplier(head.root, { rig: HEAD_VOWEL_RIG });
 let vrmUpdate: ((delta: number) => void) | null = null;
 scene.add(head.root);
 
@@ -492,11 +495,11 @@ element('builtin').addEventListener('click', () => {
   applier.reset();
   scene.remove(model);
   model = head.root;
-  applier = createApplier(head.root);
+  applier = createApplier(head.root, { rig: HEAD_VOWEL_RIG });
   vrmUpdate = null;
   scene.add(head.root);
   frameHead();
-  element('rig').textContent = 'built-in head · rig paper';
+  element('rig').textContent = BUILT_IN_RIG_LABEL;
 });
 document.addEventListener('dragover', (event) => event.preventDefault());
 document.addEventListener('drop', (event) => {
@@ -559,6 +562,30 @@ function drawSpectrum(): void {
   c.setLineDash([]);
 }
 
+const vowelCanvas = element<HTMLCanvasElement>('vowels');
+const vowelContext = vowelCanvas.getContext('2d') as CanvasRenderingContext2D;
+const VOWEL_COLOURS = ['#e05a47', '#4fb0c6', '#8e6bd1', '#7dbb45', '#e0a030'];
+
+/** The five vowel weights of the latest frame as bars (empty under a model without vowels). */
+function drawVowels(): void {
+  const { width, height } = vowelCanvas;
+  const c = vowelContext;
+  c.fillStyle = '#111';
+  c.fillRect(0, 0, width, height);
+  const vowels = lipsync?.weights.vowels;
+  const slot = width / VOWEL_NAMES.length;
+  c.font = '12px sans-serif';
+  c.textAlign = 'center';
+  VOWEL_NAMES.forEach((name, index) => {
+    const value = vowels ? vowels[name] : 0;
+    const bar = value * (height - 22);
+    c.fillStyle = VOWEL_COLOURS[index] as string;
+    c.fillRect(index * slot + 4, height - 18 - bar, slot - 8, bar);
+    c.fillStyle = '#f0f0f0';
+    c.fillText(name, index * slot + slot / 2, height - 5);
+  });
+}
+
 function drawTimeline(): void {
   const { width, height } = timelineCanvas;
   const c = timelineContext;
@@ -613,6 +640,7 @@ function renderFrame(): void {
   renderer?.render(scene, camera);
   drawSpectrum();
   drawTimeline();
+  drawVowels();
   measureLevel();
   framesThisSecond++;
   const now = performance.now();
@@ -652,6 +680,8 @@ const testHook = {
     const { kiss, lipsClosed, mouthOpen } = lipsync?.weights ?? REST;
     return { kiss, lipsClosed, mouthOpen };
   },
+  /** The live vowel weights, or null when the model gives none. */
+  vowels: () => (lipsync?.weights.vowels ? { ...lipsync.weights.vowels } : null),
   /** The backend of the node in use, or null before the first source. */
   backend: () => lipsync?.backend ?? null,
   /** The code of the node's latest error, or null. */
@@ -689,7 +719,7 @@ timer.connect(document);
 Object.assign(globalThis, { lipsyncDemo: testHook });
 if (renderer) renderer.setAnimationLoop(renderFrame);
 else {
-  element('rig').textContent = 'built-in head · rig paper · not drawn: this browser has no WebGL';
+  element('rig').textContent = `${BUILT_IN_RIG_LABEL} · not drawn: this browser has no WebGL`;
   report(
     'WebGL is unavailable in this browser, so the head is not drawn; the analysis, plots and readouts still run.',
     true,

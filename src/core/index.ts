@@ -41,6 +41,8 @@ export {
   rigChannels,
   evaluateChannel,
   applyRig,
+  RIG_MAPPING_KEYS,
+  type RigWeights,
   type RigName,
   type RigMapping,
   type RigChannelMapping,

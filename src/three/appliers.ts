@@ -4,14 +4,14 @@ import {
   RIG_NAMES,
   evaluateChannel,
   resolveRig,
-  type LipWeights,
   type RigChannelMapping,
+  type RigWeights,
   type RigMapping,
   type RigName,
 } from '../core/index.js';
 import { clamp01 } from '../core/rules.js';
 
-/** Something that puts the engine's three weights onto a character. */
+/** Something that puts the engine's weights onto a character. */
 export interface LipSyncApplier {
   /** The rig table in use (a built-in table or the caller's mapping). */
   readonly mapping: RigMapping;
@@ -19,8 +19,11 @@ export interface LipSyncApplier {
   readonly boundChannels: readonly string[];
   /** The rig's channel names that the character lacks. */
   readonly missingChannels: readonly string[];
-  /** Writes one frame of weights onto the character. Allocation-free. */
-  apply(weights: LipWeights): void;
+  /**
+   * Writes one frame of weights onto the character: the three weights and, when the frame has them, the five vowel
+   * weights (`frame.vowels`, which the rigs' vowel channels follow). Allocation-free.
+   */
+  apply(weights: RigWeights): void;
   /** Sets every driven channel back to 0 (the neutral mouth). */
   reset(): void;
 }
@@ -204,7 +207,7 @@ export class MorphTargetApplier implements LipSyncApplier {
     this.missingChannels = channels.filter((_, index) => !bound.has(index));
   }
 
-  apply(weights: LipWeights): void {
+  apply(weights: RigWeights): void {
     const values = this.channelValues;
     for (let channel = 0; channel < values.length; channel++) {
       values[channel] = clamp01(
@@ -276,7 +279,7 @@ export class VrmExpressionApplier implements LipSyncApplier {
     this.channelGains = present.map((name) => options.gains?.[name] ?? 1);
   }
 
-  apply(weights: LipWeights): void {
+  apply(weights: RigWeights): void {
     for (let channel = 0; channel < this.boundChannels.length; channel++) {
       this.manager.setValue(
         this.boundChannels[channel] as string,

@@ -11,6 +11,7 @@ import {
 import { LipSyncError } from '../core/index.js';
 import { buildBrow, buildEar, buildEye, buildHair, buildNeck } from './head-features.js';
 import { morphMeshes } from './head-morphs.js';
+import type { RigMapping } from '../core/rigs.js';
 import { buildMouthInterior, lipsPart, skinPart, teethPart, tonguePart } from './head-mouth.js';
 import { LIGHTS, MATERIALS, SWAY_PIVOT, type MouthParameters } from './head-shapes.js';
 import { IdleMotion, setLidsClosed } from './head-idle.js';
@@ -72,6 +73,39 @@ export const HEAD_MORPH_TARGETS = {
   mouthStretchLeft: { stretchLeft: 1 },
   /** ARKit mouthStretchRight. */
   mouthStretchRight: { stretchRight: 1 },
+  /** ARKit mouthSmileLeft: the corner pulled out and the upper lip a little raised (the head has no cheeks to lift). */
+  mouthSmileLeft: { stretchLeft: 0.7, upperUpLeft: 0.2 },
+  /** ARKit mouthSmileRight. */
+  mouthSmileRight: { stretchRight: 0.7, upperUpRight: 0.2 },
+  /**
+   * VRM aa, the /a/ of "father": the lips parted tall over a dropped jaw (with the paper's mouthOpen, which the
+   * vowel rig keeps for the jaw, it opens a little further).
+   */
+  aa: { jaw: 0.1, upperUpLeft: 0.5, upperUpRight: 0.5, lowerDownLeft: 0.5, lowerDownRight: 0.5 },
+  /** VRM ih, the /i/ of "beat": the corners pulled wide, the teeth just apart. */
+  ih: {
+    stretchLeft: 1,
+    stretchRight: 1,
+    jaw: 0.03,
+    upperUpLeft: 0.2,
+    upperUpRight: 0.2,
+    lowerDownLeft: 0.25,
+    lowerDownRight: 0.25,
+  },
+  /** VRM ou, the /u/ of "food": the lips pursed far forward into a small ring. */
+  ou: { pucker: 1, funnel: 0.35, jaw: 0.03 },
+  /** VRM ee, the /e/ of "bed": half spread, the jaw half open. */
+  ee: {
+    stretchLeft: 0.55,
+    stretchRight: 0.55,
+    jaw: 0.1,
+    upperUpLeft: 0.3,
+    upperUpRight: 0.3,
+    lowerDownLeft: 0.45,
+    lowerDownRight: 0.45,
+  },
+  /** VRM oh, the /o/ of "go": the lips rounded into an open ring over a half-open jaw. */
+  oh: { funnel: 1, pucker: 0.3, jaw: 0.12 },
 } as const satisfies Record<string, Partial<MouthParameters>>;
 /** The type of {@link HEAD_MORPH_TARGETS}. */
 export type HEAD_MORPH_TARGETS = typeof HEAD_MORPH_TARGETS;
@@ -79,6 +113,23 @@ export type HEAD_MORPH_TARGETS = typeof HEAD_MORPH_TARGETS;
 export type HeadMorphTargetName = keyof HEAD_MORPH_TARGETS;
 /** Every morph target of the head, in the order of its morph attributes. */
 export const HEAD_MORPH_TARGET_NAMES = Object.keys(HEAD_MORPH_TARGETS) as HeadMorphTargetName[];
+
+/**
+ * The rig for the built-in head with vowels (`createApplier(head.root, { rig: HEAD_VOWEL_RIG })`): the paper's three
+ * targets and the five vowel targets aa ih ou ee oh. With vowel weights (the `default` model) the jaw still follows
+ * mouthOpen and lipsClosed presses the lips, while the lip shape comes from the vowels, so kiss gives way to ou and
+ * oh; without them (the paper model) it is the paper rig.
+ */
+export const HEAD_VOWEL_RIG = {
+  kiss: { kiss: 0.3, withoutVowels: { kiss: 1 } },
+  lipsClosed: { lipsClosed: 1 },
+  mouthOpen: { mouthOpen: 0.85, withoutVowels: { mouthOpen: 1 } },
+  aa: { a: 1 },
+  ih: { i: 1 },
+  ou: { u: 1 },
+  ee: { e: 1 },
+  oh: { o: 1 },
+} as const satisfies RigMapping;
 
 /** Colours of the built-in head, each a CSS colour string or a number such as `0xd9a184`. */
 export interface HeadColours {
@@ -111,7 +162,8 @@ function standard(color: string | number, roughness: number, extra: Partial<Mesh
 
 /**
  * The built-in head. Add {@link LipSyncHead.root} to a scene, drive its mouth with a
- * `MorphTargetApplier` (the rig is detected as `paper`; `rig: 'arkit'` drives its ARKit aliases)
+ * `MorphTargetApplier` (the rig is detected as `paper`; `rig: 'arkit'` drives its ARKit aliases, `rig: 'vrm'` its five
+ * vowel targets alone, and {@link HEAD_VOWEL_RIG} the paper's three with the vowels)
  * and call {@link LipSyncHead.update} once per rendered frame for the idle life.
  *
  * The idle life only moves the eyelids, the eyes and the whole head: it never writes a mouth

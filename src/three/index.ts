@@ -23,6 +23,7 @@ export {
   createHeadLights,
   HEAD_MORPH_TARGETS,
   HEAD_MORPH_TARGET_NAMES,
+  HEAD_VOWEL_RIG,
   type HeadMorphTargetName,
   type HeadOptions,
   type HeadColours,

@@ -10,6 +10,7 @@ import {
   resolveRig,
   rigChannels,
   type LipWeights,
+  type RigChannelMapping,
   type RigMapping,
 } from '../../src/core/index.js';
 
@@ -218,7 +219,7 @@ describe('the vowel channels (issue 14)', () => {
       /^lipsync-live: rig channel "jaw" key "a" must be a finite number/,
     );
     expect(() => resolveRig({ jaw: { withoutVowels: { a: 1 } } })).toThrow(/withoutVowels .* cannot use "a"/);
-    expect(() => resolveRig({ jaw: { y: 1 } })).toThrow(
+    expect(() => resolveRig({ jaw: { y: 1 } as unknown as RigChannelMapping })).toThrow(
       /unknown key "y"; expected kiss, lipsClosed, mouthOpen, bias, the vowels a i u e o or withoutVowels/,
     );
   });

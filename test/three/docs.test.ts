@@ -14,11 +14,20 @@ function documentedTable(rig: string): Record<string, RigChannelMapping> {
     const cells = line.split('|').map((cell) => cell.trim());
     const name = /^`(.+)`$/.exec(cells[1] ?? '')?.[1];
     if (!name) continue;
+    const without = cells[11] === '–' ? undefined : (cells[11] ?? '').split(',').map(Number);
     rows[name] = {
       kiss: Number(cells[2]),
       lipsClosed: Number(cells[3]),
       mouthOpen: Number(cells[4]),
       bias: Number(cells[5]),
+      a: Number(cells[6]),
+      i: Number(cells[7]),
+      u: Number(cells[8]),
+      e: Number(cells[9]),
+      o: Number(cells[10]),
+      ...(without
+        ? { withoutVowels: { kiss: without[0], lipsClosed: without[1], mouthOpen: without[2], bias: without[3] } }
+        : {}),
     };
   }
   return rows;
@@ -36,6 +45,21 @@ describe('docs/three.md', () => {
             lipsClosed: mapping.lipsClosed ?? 0,
             mouthOpen: mapping.mouthOpen ?? 0,
             bias: mapping.bias ?? 0,
+            a: mapping.a ?? 0,
+            i: mapping.i ?? 0,
+            u: mapping.u ?? 0,
+            e: mapping.e ?? 0,
+            o: mapping.o ?? 0,
+            ...(mapping.withoutVowels
+              ? {
+                  withoutVowels: {
+                    kiss: mapping.withoutVowels.kiss ?? 0,
+                    lipsClosed: mapping.withoutVowels.lipsClosed ?? 0,
+                    mouthOpen: mapping.withoutVowels.mouthOpen ?? 0,
+                    bias: mapping.withoutVowels.bias ?? 0,
+                  },
+                }
+              : {}),
           },
         ]),
       );
