@@ -1,8 +1,8 @@
 // Browser side of scripts/render-fig2.mjs: renders the built-in head in the four states of the
 // paper's Fig. 2 (default face, kiss, lips pressed, mouth open) through the real applier.
 import { PerspectiveCamera, Scene, Color, WebGLRenderer } from 'three';
-import { MorphTargetApplier, createHead, createHeadLights } from '../src/three/index.js';
-import type { LipWeights } from '../src/core/index.js';
+import { HEAD_VOWEL_RIG, MorphTargetApplier, createHead, createHeadLights } from '../src/three/index.js';
+import type { LipWeights, RigWeights } from '../src/core/index.js';
 
 /** The four states of Fig. 2, with the weights that produce them. */
 export const FIG2_STATES: Record<string, LipWeights> = {
@@ -23,6 +23,7 @@ const renderer = new WebGLRenderer({
 });
 renderer.setPixelRatio(1);
 renderer.setSize(width * 4, height, false);
+// `rig=head-vowels`: the paper's three targets with the five vowel targets (what the demo drives).
 const scene = new Scene();
 scene.background = new Color('#e9e4dc');
 scene.add(createHeadLights());
@@ -32,7 +33,9 @@ scene.add(head.root);
 const hidden = new URLSearchParams(location.search).get('hide');
 if (hidden) head.root.traverse((node) => (node.visible = node.visible && !hidden.split(',').includes(node.name)));
 const rig = new URLSearchParams(location.search).get('rig') ?? 'paper';
-const applier = new MorphTargetApplier(head.root, { rig: rig as 'paper' | 'arkit' });
+const applier = new MorphTargetApplier(head.root, {
+  rig: rig === 'head-vowels' ? HEAD_VOWEL_RIG : (rig as 'paper' | 'arkit' | 'vrm'),
+});
 const camera = new PerspectiveCamera(22, width / height, 0.1, 50);
 const view = new URLSearchParams(location.search).get('view') ?? 'front';
 if (view === 'side') camera.position.set(5.2, -0.1, 3.4);
@@ -43,11 +46,16 @@ camera.lookAt(0, view === 'close' ? -0.45 : view === 'eyes' ? 0.15 : -0.12, 0);
 const closed = new URLSearchParams(location.search).get('eyesClosed');
 if (closed) head.setEyesClosed(Number(closed));
 
-/** Renders all four states side by side and returns the PNG data URLs: one per state and the strip. */
-function render(): Record<string, string> {
+/**
+ * Renders the states side by side (by default the four of Fig. 2; the vowel figure passes the engine's frames) and
+ * returns the PNG data URLs: one per state and the strip.
+ */
+function render(states: Record<string, RigWeights> = FIG2_STATES): Record<string, string> {
   const out: Record<string, string> = {};
+  const count = Object.keys(states).length;
+  renderer.setSize(width * count, height, false);
   renderer.setScissorTest(true);
-  Object.values(FIG2_STATES).forEach((weights, column) => {
+  Object.values(states).forEach((weights, column) => {
     applier.apply(weights);
     renderer.setViewport(column * width, 0, width, height);
     renderer.setScissor(column * width, 0, width, height);
@@ -58,7 +66,7 @@ function render(): Record<string, string> {
   crop.width = width;
   crop.height = height;
   const context = crop.getContext('2d');
-  Object.keys(FIG2_STATES).forEach((name, column) => {
+  Object.keys(states).forEach((name, column) => {
     context?.clearRect(0, 0, width, height);
     context?.drawImage(canvas, column * width, 0, width, height, 0, 0, width, height);
     out[name] = crop.toDataURL('image/png');
