@@ -53,8 +53,12 @@ async function vowelStates() {
     const best = frames.reduce((a, b) => (b.vowels[name] > a.vowels[name] ? b : a));
     const { kiss, lipsClosed, mouthOpen, vowels: weights, time } = best;
     states[`vowel-${name}`] = { kiss, lipsClosed, mouthOpen, vowels: { ...weights } };
-    const shown = Object.entries(weights).map(([v, w]) => `${v} ${w.toFixed(2)}`).join(' ');
-    process.stderr.write(`${name}: frame at ${time.toFixed(3)} s: kiss ${kiss.toFixed(2)} lipsClosed ${lipsClosed.toFixed(2)} mouthOpen ${mouthOpen.toFixed(2)}; ${shown}\n`);
+    const shown = Object.entries(weights)
+      .map(([v, w]) => `${v} ${w.toFixed(2)}`)
+      .join(' ');
+    process.stderr.write(
+      `${name}: frame at ${time.toFixed(3)} s: kiss ${kiss.toFixed(2)} lipsClosed ${lipsClosed.toFixed(2)} mouthOpen ${mouthOpen.toFixed(2)}; ${shown}\n`,
+    );
   }
   return states;
 }
