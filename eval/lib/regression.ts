@@ -1,6 +1,6 @@
 import { PRESET_NAMES, type PresetName } from '../../src/core/index.js';
 import type { CorpusItem, VisemeTable } from './corpus.js';
-import { makeVariant, summarise, type VariantName } from './evaluate.js';
+import { makeVariant, scoreVowels, summarise, type VariantName } from './evaluate.js';
 import { scoreItem, type PooledScore } from './score.js';
 import { engineTrack } from './systems.js';
 
@@ -37,7 +37,12 @@ export interface Thresholds {
   maxLagMs: number;
   /** Allowed pooled jitter range [min, max]. */
   jitter: [number, number];
+  /** Minimum vowel-identity balanced accuracy (issue 14), for presets whose frames carry vowel weights. */
+  vowelBalanced?: number;
 }
+
+/** A preset's pooled scores on one variant, with its vowel-identity balanced accuracy (null without vowels). */
+export type MeasuredScore = PooledScore & { readonly vowelBalanced: number | null };
 
 /** The committed thresholds file (eval/baseline-thresholds.json). */
 export interface ThresholdsFile {
@@ -55,12 +60,14 @@ export function measurePreset(
   visemes: VisemeTable,
   preset: PresetName,
   variants: readonly VariantName[] = REGRESSION_VARIANTS,
-): Record<string, PooledScore> {
-  const out: Record<string, PooledScore> = {};
+): Record<string, MeasuredScore> {
+  const out: Record<string, MeasuredScore> = {};
   for (const variant of variants) {
     const variantItems = variant === 'orig' ? [...items] : makeVariant(items, variant);
-    const scores = variantItems.map((item) => scoreItem(item, engineTrack(item, { preset }), visemes.targets));
-    out[variant] = summarise(variantItems, scores).pooled;
+    const tracks = variantItems.map((item) => engineTrack(item, { preset }));
+    const scores = variantItems.map((item, index) => scoreItem(item, tracks[index]!, visemes.targets));
+    const vowelBalanced = scoreVowels(variantItems, tracks)?.pooled.balancedAccuracy ?? null;
+    out[variant] = { ...summarise(variantItems, scores).pooled, vowelBalanced };
   }
   return out;
 }
@@ -68,7 +75,7 @@ export function measurePreset(
 const floor2 = (value: number | null) => (value === null ? 0 : Math.floor((value - REGRESSION_MARGIN) * 100) / 100);
 
 /** Thresholds a little below what was measured. */
-export function thresholdsFrom(measured: PooledScore): Thresholds {
+export function thresholdsFrom(measured: MeasuredScore): Thresholds {
   const jitter = measured.jitter ?? 0;
   return {
     openR: floor2(measured.openR),
@@ -82,6 +89,7 @@ export function thresholdsFrom(measured: PooledScore): Thresholds {
       Math.floor((jitter - REGRESSION_JITTER_MARGIN) * 100) / 100,
       Math.ceil((jitter + REGRESSION_JITTER_MARGIN) * 100) / 100,
     ],
+    ...(measured.vowelBalanced !== null ? { vowelBalanced: floor2(measured.vowelBalanced) } : {}),
   };
 }
 
@@ -103,7 +111,7 @@ export function buildThresholdsFile(
   return {
     doc:
       `Regression floor for test/eval/regression.test.ts: per preset and variant of ${corpus}, the pooled scores ` +
-      `measured minus ${REGRESSION_MARGIN}, the lag plus ${REGRESSION_LAG_MARGIN_MS} ms, jitter ±${REGRESSION_JITTER_MARGIN}. ` +
+      `measured minus ${REGRESSION_MARGIN} (vowel-identity balanced accuracy too, where the preset has vowels), the lag plus ${REGRESSION_LAG_MARGIN_MS} ms, jitter ±${REGRESSION_JITTER_MARGIN}. ` +
       'Regenerate with `npm run eval -- --write-thresholds` after an intended change, and say why in the commit.',
     corpus,
     presets,

@@ -43,6 +43,9 @@ describe.each(COMMITTED_CORPORA)('accuracy on eval/%s does not regress', (folder
         expect(score.bestLagMs, `${where}: best lag (ms)`).toBeLessThanOrEqual(floor.maxLagMs);
         expect(score.jitter ?? 0, `${where}: jitter`).toBeGreaterThanOrEqual(floor.jitter[0]);
         expect(score.jitter ?? 0, `${where}: jitter`).toBeLessThanOrEqual(floor.jitter[1]);
+        // A preset whose frames carry vowel weights has a floor for them; one without has none and gives none.
+        if (floor.vowelBalanced === undefined) expect(score.vowelBalanced, `${where}: vowels`).toBeNull();
+        else expect(score.vowelBalanced ?? 0, `${where}: vowel balanced`).toBeGreaterThanOrEqual(floor.vowelBalanced);
       }
     },
     60_000,
