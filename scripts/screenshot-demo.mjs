@@ -1,5 +1,6 @@
 // Screenshots of the demo page while the fake microphone plays the bundled speech sample:
-// docs/demo.png (1100×760) and docs/demo-phone.png (390×844), in headless Chromium; then reads the
+// docs/demo.png (1100×760) and docs/demo-phone.png (390×844), and the timeline with the vowel bars beside it
+// (demo-vowels.png, from the 1100-wide page), in headless Chromium; then reads the
 // page's fps readout at 640×480 once a second for --fps-seconds and prints the readings on stderr.
 // The page is the one the README's `npm start` serves (the Vite dev server, on a free port), so the pictures
 // show what a user gets from that command; test/demo.test.ts checks the production build as well.
@@ -72,6 +73,11 @@ try {
     const file = join(outDir, `${name}.png`);
     await page.screenshot({ path: file, fullPage: name === 'demo-phone' });
     process.stderr.write(`wrote ${file}\n`);
+    if (name === 'demo') {
+      const plots = join(outDir, 'demo-vowels.png');
+      await page.locator('.timeline-row').screenshot({ path: plots });
+      process.stderr.write(`wrote ${plots}\n`);
+    }
     await page.close();
   }
   const page = await browser.newPage({ viewport: { width: 640, height: 480 } });
