@@ -51,7 +51,7 @@ function vowel(sr, seconds, f0, formants, amp) {
 // Vowels of a short (child-like) vocal tract: formant n of each vowel sits at (n − ½)·spacing·factor[n], so the
 // factors are the articulation and `spacing` the speaker. Each vowel glides its f0 linearly from f0 to f1 and
 // fades in and out over 10 ms; digital silence comes before every vowel, so the default gate opens and closes.
-function voice(sr, spacing, vowels, gapSeconds, amp) {
+function voice(sr, spacing, vowels, gapSeconds, amp, topHz = 5000) {
   const ramp = Math.round(0.01 * sr);
   const out = new Array(Math.round(gapSeconds * sr)).fill(0);
   for (const v of vowels) {
@@ -59,7 +59,7 @@ function voice(sr, spacing, vowels, gapSeconds, amp) {
     const formants = v.factors.map((factor, i) => [(i + 0.5) * spacing * factor, v.bandwidths[i]]);
     const glide = (v.f1 - v.f0) / v.seconds;
     const part = new Float64Array(n);
-    for (let h = 1; h * Math.max(v.f0, v.f1) < Math.min(5000, sr / 2); h++) {
+    for (let h = 1; h * Math.max(v.f0, v.f1) < Math.min(topHz, sr / 2); h++) {
       for (let i = 0; i < n; i++) {
         const t = i / sr;
         const f = h * (v.f0 + glide * t);
@@ -81,6 +81,10 @@ const CHILD_VOWELS = [
   ['a', [1.45, 0.8, 1.0], 240, 265],
   ['u', [0.6, 0.55, 0.95], 270, 255],
 ].map(([name, factors, f0, f1]) => ({ name, factors, f0, f1, seconds: 0.17, bandwidths: [110, 140, 200] }));
+
+// A man's vowels (formant spacing 1000 Hz, f0 110–130 Hz) with no harmonic above 3.4 kHz, at 48 kHz: a telephone call
+// or headset played in a 48 kHz context, which the vowel stage must read as band-limited.
+const TELEPHONE_VOWELS = CHILD_VOWELS.map((v, i) => ({ ...v, f0: 110 + 4 * i, f1: 125 - 3 * i }));
 
 function noise(sr, seconds, seed, amp) {
   const next = lcg(seed);
@@ -177,6 +181,13 @@ const inputs = [
       'child-like voice: vowels /a i o e a u/ of 0.17 s, formants (n − ½)·1300 Hz·articulation, f0 glides within 240–290 Hz, 50 ms silences, 1.37 s at 44100 Hz',
     sampleRate: 44100,
     samples: voice(44100, 1300, CHILD_VOWELS, 0.05, 0.06),
+  },
+  {
+    name: 'telephone-vowels-48k',
+    description:
+      "a man's voice through a telephone band at 48 kHz: the vowels /a i o e a u/ of child-vowels with formants (n − ½)·1000 Hz·articulation, f0 110–130 Hz, harmonics below 3.4 kHz only, 1.37 s",
+    sampleRate: 48000,
+    samples: voice(48000, 1000, TELEPHONE_VOWELS, 0.05, 0.06, 3400),
   },
 ];
 

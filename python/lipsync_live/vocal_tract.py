@@ -53,15 +53,17 @@ class FormantSpacing:
         bin_hz: Spacing of the spectrum's bins in Hz (sample rate / transform length).
         bins: Number of bins the spectrum has (transform length / 2).
         order: LPC order; default the table's ``lpcOrder``.
+        band_hz: Top of the spectrum the formants are read from, in Hz; default the table's ``analysisBandHz``.
     """
 
-    def __init__(self, bin_hz: float, bins: int, order: int | None = None) -> None:
+    def __init__(self, bin_hz: float, bins: int, order: int | None = None, band_hz: float | None = None) -> None:
         e = VOCAL_TRACT_ESTIMATION
         order = e["lpcOrder"] if order is None else order
+        band_hz = e["analysisBandHz"] if band_hz is None else band_hz
         #: LPC order in use.
         self.order = order
         #: Highest spectrum bin read (the analysis band's top); the caller's spectrum must reach it.
-        self.top_bin = max(order + 1, min(bins - 1, math.floor(e["analysisBandHz"] / bin_hz)))
+        self.top_bin = max(order + 1, min(bins - 1, math.floor(band_hz / bin_hz)))
         top = self.top_bin
         #: The first three formants of the last frame that had three, in Hz.
         self.formants = [0.0, 0.0, 0.0]

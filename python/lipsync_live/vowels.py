@@ -22,7 +22,8 @@ from .vocal_tract import VOCAL_TRACT_ESTIMATION, FormantSpacing
 #: (per class ``f1Hz``, ``f2Hz`` at gamma = 1 and ``kiss``), ``kissWeight``, ``temperature`` (in units of d^2),
 #: ``attackMs`` and ``releaseMs`` (ms, the mix's time constants), ``levelGain`` and ``paperLevelGain`` (the voiced
 #: level's gain under each model),
-#: ``measureGate`` (0-1) and ``narrowBandLpcOrder`` (below 10 kHz).
+#: ``measureGate`` (0-1), ``narrowBandLpcOrder`` (below 10 kHz, and for band-limited voices), ``bandLimitHz`` (Hz),
+#: ``bandLimitedBelowDb`` (dB) and ``bandRatioSeconds`` (s).
 VOWEL_TUNING = load_table("vowels")
 
 #: The five vowel classes, in the order of the VRM expressions ``aa ih ou ee oh``.
@@ -55,19 +56,38 @@ class VowelEstimator:
     """
 
     def __init__(self, sample_rate: float, fft_size: int) -> None:
+        t = VOWEL_TUNING
+        bin_hz = sample_rate / fft_size
         # Below 10 kHz the formant band stops at Nyquist, under the estimator's 5 kHz: fewer formants, fewer poles.
         narrow = sample_rate < 2 * VOCAL_TRACT_ESTIMATION["analysisBandHz"]
-        order = VOWEL_TUNING["narrowBandLpcOrder"] if narrow else VOCAL_TRACT_ESTIMATION["lpcOrder"]
-        self._formants = FormantSpacing(sample_rate / fft_size, fft_size >> 1, order)
+        order = t["narrowBandLpcOrder"] if narrow else VOCAL_TRACT_ESTIMATION["lpcOrder"]
+        self._wide = FormantSpacing(bin_hz, fft_size >> 1, order)
+        # Telephone-band audio played at a wideband rate is read with the narrow reader once the band ratio says so.
+        self._narrow = None if narrow else FormantSpacing(bin_hz, fft_size >> 1, t["narrowBandLpcOrder"], t["bandLimitHz"])
+        self._band_top_bin = min((fft_size >> 1) - 1, js_round(VOCAL_TRACT_ESTIMATION["analysisBandHz"] / bin_hz))
+        self._band_limit_bin = min(self._band_top_bin, js_round(t["bandLimitHz"] / bin_hz))
         #: Highest spectrum bin the formant reading needs.
-        self.top_bin = self._formants.top_bin
+        self.top_bin = max(self._wide.top_bin, self._band_top_bin)
+        self._band_ratio_db = 0.0
+        self._band_rate = 1.0
         self._mix = [0.0] * len(VOWEL_NAMES)
         self._level = 0.0
         self._mix_attack = self._mix_release = 1.0
         self._level_attack = self._level_release = 1.0
 
+    @property
+    def band_ratio(self) -> float:
+        """The running level of ``bandLimitHz`` ... 5 kHz against 0 ... ``bandLimitHz`` on speech frames, in dB."""
+        return self._band_ratio_db
+
+    @property
+    def band_limited(self) -> bool:
+        """Whether the voice is read as band-limited (nothing above ``bandLimitHz``), with the narrow-band reader."""
+        return self._narrow is not None and self._band_ratio_db < VOWEL_TUNING["bandLimitedBelowDb"]
+
     def set_rates(self, hop_seconds: float, level_attack: float, level_release: float) -> None:
         """Sets the mix's own attack/release per hop (from the table) and the voiced level's rates (0-1 per frame)."""
+        self._band_rate = 1 - math.exp(-hop_seconds / VOWEL_TUNING["bandRatioSeconds"])
         self._mix_attack = 1 - math.exp(-hop_seconds / (VOWEL_TUNING["attackMs"] / 1000))
         self._mix_release = 1 - math.exp(-hop_seconds / (VOWEL_TUNING["releaseMs"] / 1000))
         self._level_attack = level_attack
@@ -77,6 +97,7 @@ class VowelEstimator:
         """Forgets the mix and the level (all weights 0)."""
         self._mix = [0.0] * len(VOWEL_NAMES)
         self._level = 0.0
+        self._band_ratio_db = 0.0
 
     def analyse(self, power, gamma: float, kiss: float, level_target: float, voicing: float) -> tuple:
         """Analyses one frame and returns its five weights (a, i, u, e, o).
@@ -89,8 +110,16 @@ class VowelEstimator:
             voicing: How surely the frame is speech (0-1); formants are read when it is at least ``measureGate``.
         """
         t = VOWEL_TUNING
-        if voicing >= t["measureGate"] and math.isfinite(self._formants.measure(power)):
-            f = self._formants.formants
+        speech = voicing >= t["measureGate"]
+        if speech and self._narrow is not None:
+            # Summed bin by bin in order, as the TypeScript loops do.
+            low = float(np.cumsum(power[1 : self._band_limit_bin])[-1]) if self._band_limit_bin > 1 else 0.0
+            high = float(np.cumsum(power[self._band_limit_bin : self._band_top_bin + 1])[-1])
+            ratio = 10 * math.log10((high + 1e-30) / (low + 1e-30))
+            self._band_ratio_db += (ratio - self._band_ratio_db) * self._band_rate
+        reader = self._narrow if self.band_limited else self._wide
+        if speech and math.isfinite(reader.measure(power)):
+            f = reader.formants
             log_f1 = math.log(f[0] / gamma)
             log_f2 = math.log(f[1] / gamma)
             distances = []

@@ -48,11 +48,18 @@ export class FormantSpacing {
    * @param binHz - Spacing of the spectrum's bins in Hz (sample rate / transform length).
    * @param bins - Number of bins the spectrum has (transform length / 2).
    * @param order - LPC order; default {@link VOCAL_TRACT_ESTIMATION.lpcOrder}.
+   * @param bandHz - Top of the spectrum the formants are read from, in Hz; default
+   *   {@link VOCAL_TRACT_ESTIMATION.analysisBandHz}.
    */
-  constructor(binHz: number, bins: number, order: number = VOCAL_TRACT_ESTIMATION.lpcOrder) {
+  constructor(
+    binHz: number,
+    bins: number,
+    order: number = VOCAL_TRACT_ESTIMATION.lpcOrder,
+    bandHz: number = VOCAL_TRACT_ESTIMATION.analysisBandHz,
+  ) {
     const e = VOCAL_TRACT_ESTIMATION;
     this.order = order;
-    this.topBin = Math.max(order + 1, Math.min(bins - 1, Math.floor(e.analysisBandHz / binHz)));
+    this.topBin = Math.max(order + 1, Math.min(bins - 1, Math.floor(bandHz / binHz)));
     const top = this.topBin;
     // Bins 0 … top of a power spectrum are, by Wiener–Khinchin, the autocorrelation of the signal low-passed
     // at top·binHz and sampled at twice that rate: LPC on them models only the formant region.

@@ -57,7 +57,12 @@ export class VowelEstimator {
   readonly weights: VowelWeights = silentVowels();
   /** Highest spectrum bin the formant reading needs. */
   readonly topBin: number;
-  private readonly formants: FormantSpacing;
+  private readonly wide: FormantSpacing;
+  private readonly narrow: FormantSpacing | null;
+  private readonly bandTopBin: number;
+  private readonly bandLimitBin: number;
+  private bandRatioDb = 0;
+  private bandRate = 1;
   private readonly mix = new Float64Array(VOWEL_NAMES.length);
   private readonly target = new Float64Array(VOWEL_NAMES.length);
   private level = 0;
@@ -71,14 +76,33 @@ export class VowelEstimator {
    * @param fftSize - Transform length of the power spectra passed to {@link VowelEstimator.analyse}.
    */
   constructor(sampleRate: number, fftSize: number) {
+    const t = VOWEL_TUNING;
+    const binHz = sampleRate / fftSize;
     // Below 10 kHz the formant band stops at Nyquist, under the estimator's 5 kHz: fewer formants, fewer poles.
     const narrow = sampleRate < 2 * VOCAL_TRACT_ESTIMATION.analysisBandHz;
-    this.formants = new FormantSpacing(
-      sampleRate / fftSize,
+    this.wide = new FormantSpacing(
+      binHz,
       fftSize >> 1,
-      narrow ? VOWEL_TUNING.narrowBandLpcOrder : VOCAL_TRACT_ESTIMATION.lpcOrder,
+      narrow ? t.narrowBandLpcOrder : VOCAL_TRACT_ESTIMATION.lpcOrder,
     );
-    this.topBin = this.formants.topBin;
+    // Telephone-band audio played at a wideband rate (an 8 kHz call or headset in a 48 kHz context) is as empty above
+    // 4 kHz as an 8 kHz file: it is read with the narrow reader once the running band ratio says so.
+    this.narrow = narrow
+      ? null
+      : new FormantSpacing(binHz, fftSize >> 1, t.narrowBandLpcOrder, t.bandLimitHz);
+    this.bandTopBin = Math.min((fftSize >> 1) - 1, Math.round(VOCAL_TRACT_ESTIMATION.analysisBandHz / binHz));
+    this.bandLimitBin = Math.min(this.bandTopBin, Math.round(t.bandLimitHz / binHz));
+    this.topBin = Math.max(this.wide.topBin, this.bandTopBin);
+  }
+
+  /** The running level of `bandLimitHz` … 5 kHz against 0 … `bandLimitHz` on speech frames, in dB (0 before any). */
+  get bandRatio(): number {
+    return this.bandRatioDb;
+  }
+
+  /** Whether the voice is read as band-limited (nothing above `bandLimitHz`), with the narrow-band reader. */
+  get bandLimited(): boolean {
+    return this.narrow !== null && this.bandRatioDb < VOWEL_TUNING.bandLimitedBelowDb;
   }
 
   /**
@@ -89,6 +113,7 @@ export class VowelEstimator {
    * @param levelRelease - The same towards a lower target.
    */
   setRates(hopSeconds: number, levelAttack: number, levelRelease: number): void {
+    this.bandRate = 1 - Math.exp(-hopSeconds / VOWEL_TUNING.bandRatioSeconds);
     this.mixAttack = 1 - Math.exp(-hopSeconds / (VOWEL_TUNING.attackMs / 1000));
     this.mixRelease = 1 - Math.exp(-hopSeconds / (VOWEL_TUNING.releaseMs / 1000));
     this.levelAttack = levelAttack;
@@ -99,6 +124,7 @@ export class VowelEstimator {
   reset(): void {
     this.mix.fill(0);
     this.level = 0;
+    this.bandRatioDb = 0;
     this.write();
   }
 
@@ -114,8 +140,19 @@ export class VowelEstimator {
    */
   analyse(power: ArrayLike<number>, gamma: number, kiss: number, levelTarget: number, voicing: number): void {
     const t = VOWEL_TUNING;
-    if (voicing >= t.measureGate && Number.isFinite(this.formants.measure(power))) {
-      const f = this.formants.formants;
+    const speech = voicing >= t.measureGate;
+    if (speech && this.narrow) {
+      // The running level of bandLimitHz … 5 kHz against 0 … bandLimitHz on speech frames, in dB.
+      let low = 0;
+      let high = 0;
+      for (let k = 1; k < this.bandLimitBin; k++) low += power[k] as number;
+      for (let k = this.bandLimitBin; k <= this.bandTopBin; k++) high += power[k] as number;
+      const ratio = 10 * Math.log10((high + 1e-30) / (low + 1e-30));
+      this.bandRatioDb += (ratio - this.bandRatioDb) * this.bandRate;
+    }
+    const reader = this.bandLimited ? (this.narrow as FormantSpacing) : this.wide;
+    if (speech && Number.isFinite(reader.measure(power))) {
+      const f = reader.formants;
       const logF1 = Math.log((f[0] as number) / gamma);
       const logF2 = Math.log((f[1] as number) / gamma);
       const target = this.target;

@@ -9,7 +9,7 @@ import {
   type LipSyncFrame,
   type VowelName,
 } from '../../src/core/index.js';
-import { VOWEL_TUNING } from '../../src/core/dsp.js';
+import { RealFft, VOWEL_TUNING, VowelEstimator } from '../../src/core/dsp.js';
 import { readWav } from '../helpers/wav.js';
 
 /** Peterson & Barney's (1952) mean formants of men, in Hz: father, beat, boot, bet, bought. */
@@ -196,5 +196,42 @@ describe('the option vowels', () => {
     expect(() => new LipSyncEngine(16000, { vowels: 1 as unknown as boolean })).toThrow(
       /^lipsync-live: vowels must be true or false \(got 1\)/,
     );
+  });
+});
+
+describe('band-limited voices at wideband rates', () => {
+  /** Runs a VowelEstimator over 16 ms Hann windows every 10 ms of a test-vector input; returns it. */
+  function readInput(name: string): VowelEstimator {
+    const input = JSON.parse(
+      readFileSync(new URL(`../../test-vectors/inputs/${name}.json`, import.meta.url), 'utf8'),
+    ) as { sampleRate: number; samples: number[] };
+    const rate = input.sampleRate;
+    const length = Math.round(0.016 * rate);
+    const size = 1024;
+    const fft = new RealFft(size);
+    const block = new Float64Array(size);
+    const power = new Float64Array(size >> 1);
+    const estimator = new VowelEstimator(rate, size);
+    estimator.setRates(0.01, 1, 1);
+    for (let end = length; end <= input.samples.length; end += Math.round(0.01 * rate)) {
+      for (let n = 0; n < length; n++) {
+        block[n] =
+          (input.samples[end - length + n] as number) * (0.5 - 0.5 * Math.cos((2 * Math.PI * (n + 0.5)) / length));
+      }
+      fft.power(block, power, size >> 1, 4 / (length * length));
+      let sum = 0;
+      for (const p of power) sum += p;
+      estimator.analyse(power, 1, 0, 1, sum > 1e-9 ? 1 : 0);
+    }
+    return estimator;
+  }
+
+  it('read a voice with nothing above 3.4 kHz at 48 kHz with the narrow-band reader, a wideband voice without', () => {
+    const telephone = readInput('telephone-vowels-48k');
+    expect(telephone.bandRatio).toBeLessThan(VOWEL_TUNING.bandLimitedBelowDb);
+    expect(telephone.bandLimited).toBe(true);
+    const wideband = readInput('child-vowels');
+    expect(wideband.bandRatio).toBeGreaterThan(VOWEL_TUNING.bandLimitedBelowDb);
+    expect(wideband.bandLimited).toBe(false);
   });
 });

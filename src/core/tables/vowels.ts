@@ -52,4 +52,17 @@ export const VOWELS_TABLE = {
    * formants fit in 4 kHz, and the estimator's order 12 there splits them into spurious peaks.
    */
   narrowBandLpcOrder: 8,
+  /**
+   * Top of the telephone band in Hz: a voice whose spectrum is empty above it (an 8 kHz recording or call played at a
+   * wideband rate) is read over 0 … bandLimitHz with the narrow-band order.
+   */
+  bandLimitHz: 4000,
+  /**
+   * The voice counts as band-limited while the running level of bandLimitHz … 5 kHz is this far below 0 … bandLimitHz,
+   * in dB (on speech frames, at the end of each item of the development sets: wideband voices −5 to −53 dB, 8 kHz
+   * recordings resampled to 48 kHz −77 to −100 dB).
+   */
+  bandLimitedBelowDb: -65,
+  /** Time constant of that running level, in s of speech frames (it starts at 0 dB: wideband until heard). */
+  bandRatioSeconds: 0.2,
 } as const;
