@@ -87,9 +87,7 @@ export class VowelEstimator {
     );
     // Telephone-band audio played at a wideband rate (an 8 kHz call or headset in a 48 kHz context) is as empty above
     // 4 kHz as an 8 kHz file: it is read with the narrow reader once the running band ratio says so.
-    this.narrow = narrow
-      ? null
-      : new FormantSpacing(binHz, fftSize >> 1, t.narrowBandLpcOrder, t.bandLimitHz);
+    this.narrow = narrow ? null : new FormantSpacing(binHz, fftSize >> 1, t.narrowBandLpcOrder, t.bandLimitHz);
     this.bandTopBin = Math.min((fftSize >> 1) - 1, Math.round(VOCAL_TRACT_ESTIMATION.analysisBandHz / binHz));
     this.bandLimitBin = Math.min(this.bandTopBin, Math.round(t.bandLimitHz / binHz));
     this.topBin = Math.max(this.wide.topBin, this.bandTopBin);
