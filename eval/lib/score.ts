@@ -39,6 +39,8 @@ export interface PhoneInterval {
   readonly phone: string;
   /** Its viseme class. */
   readonly viseme: VisemeClass;
+  /** Column 4 of the label file (the source or lexical phone), when the labels have one. */
+  readonly sourcePhone?: string;
 }
 
 /** What the scorer needs of one corpus item. */

@@ -299,11 +299,11 @@ def analyze_blocks(
             raise InputError(f"sample {index} (at {to_fixed(at, 3)} s) is {shown}; audio samples must be finite")
         seen += block.shape[0]
         frames = analysis.push(block)
-        builder.add_block(frames.time, frames.weights)
+        builder.add_block(frames.time, frames.weights, frames.vowels)
     if seen == 0:
         raise InputError(f"no audio samples in the {what}")
     frames = analysis.finish()
-    builder.add_block(frames.time, frames.weights)
+    builder.add_block(frames.time, frames.weights, frames.vowels)
     resolved = analysis.engine.options
     metadata = TrackMetadata(
         source=source,
@@ -449,8 +449,8 @@ def run_stdin(stream_factory, output, raw, options, frame_rate, causal, format_n
     if streamed:
         lines = JsonlLines(rig)
 
-        def on_output_frames(first, weights):
-            stdout.write("".join(lines.frame_lines(first, frame_rate, weights)))
+        def on_output_frames(first, weights, vowels):
+            stdout.write("".join(lines.frame_lines(first, frame_rate, weights, vowels)))
             stdout.flush()
 
     def fail(problem: str) -> int:

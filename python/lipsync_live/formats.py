@@ -45,9 +45,10 @@ def fixed4_all(values: np.ndarray) -> List[str]:
 def rig_values(track: LipTrack, rig: Mapping[str, Mapping[str, float]]) -> np.ndarray:
     """(frames, channels) channel values of every output frame."""
     weights = track.weights.astype(np.float64)
+    vowels = None if track.vowels is None else track.vowels.astype(np.float64)
     if not rig:
         return np.zeros((track.frame_count, 0))
-    return np.stack([evaluate_channel(mapping, weights) for mapping in rig.values()], axis=-1)
+    return np.stack([evaluate_channel(mapping, weights, vowels) for mapping in rig.values()], axis=-1)
 
 
 def _delimited(track: LipTrack, rig_name: str, rig, separator: str) -> Iterable[str]:
@@ -125,14 +126,17 @@ class JsonlLines:
             out.append("".join(parts))
         return out
 
-    def frame_lines(self, first_index: int, frame_rate: float, weights: np.ndarray) -> List[str]:
-        """The lines of output frames ``first_index`` ... (time index / frame_rate) with (n, 3) float32 ``weights``."""
+    def frame_lines(self, first_index: int, frame_rate: float, weights: np.ndarray, vowels=None) -> List[str]:
+        """The lines of output frames ``first_index`` ... (time index / frame_rate) with (n, 3) float32 ``weights``
+        and, when the track carries them, (n, 5) float32 ``vowels``."""
         weights = np.asarray(weights, dtype=np.float64).reshape(-1, 3)
+        if vowels is not None:
+            vowels = np.asarray(vowels, dtype=np.float64).reshape(-1, 5)
         times = np.arange(first_index, first_index + weights.shape[0], dtype=np.float64) / frame_rate
         if not self._rig:
             values = np.zeros((weights.shape[0], 0))
         else:
-            values = np.stack([evaluate_channel(mapping, weights) for mapping in self._rig.values()], axis=-1)
+            values = np.stack([evaluate_channel(mapping, weights, vowels) for mapping in self._rig.values()], axis=-1)
         return self.lines(times, values)
 
 
@@ -141,7 +145,8 @@ def export_jsonl(track: LipTrack, rig_name: str, rig, extended_shapes: str = "GH
     writer = JsonlLines(rig)
     for first in range(0, track.frame_count, ROWS_PER_CHUNK):
         last = min(first + ROWS_PER_CHUNK, track.frame_count)
-        yield "".join(writer.frame_lines(first, track.metadata.frame_rate, track.weights[first:last]))
+        vowels = None if track.vowels is None else track.vowels[first:last]
+        yield "".join(writer.frame_lines(first, track.metadata.frame_rate, track.weights[first:last], vowels))
 
 
 def export_three_clip(track: LipTrack, rig_name: str, rig, extended_shapes: str = "GHX") -> Iterable[str]:

@@ -61,10 +61,12 @@ class LipTrack:
     Attributes:
         metadata: Provenance and parameters.
         weights: (frames, 3) kiss, lipsClosed, mouthOpen, stored as float32 as the Node CLI stores them.
+        vowels: (frames, 5) vowel weights a i u e o (float32), or None when the analysis had none.
     """
 
     metadata: TrackMetadata
     weights: np.ndarray
+    vowels: Optional[np.ndarray] = None
 
     @property
     def frame_count(self) -> int:
@@ -88,9 +90,10 @@ class TrackBuilder:
         tolerance_seconds: How much later than ``t_k`` an analysis frame may end and still count for
             frame k, in seconds, in [0, 1 / frame_rate); default 1e-9 (float rounding only). The
             CLI passes half a sample, as the Node CLI does.
-        on_output_frames: Called as ``on_output_frames(first_index, weights)`` with each run of output frames as
-            soon as they are decided (by the first analysis frame after them, or by :meth:`finish`): the index of
-            the first and their (n, 3) float32 weights, for output that streams; default none.
+        on_output_frames: Called as ``on_output_frames(first_index, weights, vowels)`` with each run of output
+            frames as soon as they are decided (by the first analysis frame after them, or by :meth:`finish`): the
+            index of the first, their (n, 3) float32 weights and (n, 5) float32 vowel weights (None while the track
+            carries none), for output that streams; default none.
     """
 
     def __init__(self, frame_rate: float, tolerance_seconds: float = TIME_EPSILON, on_output_frames=None) -> None:
@@ -101,9 +104,12 @@ class TrackBuilder:
         self.frame_rate = frame_rate
         self.tolerance = tolerance_seconds
         self._parts = []
+        self._vowel_parts = []
         self._count = 0
         self._held = np.zeros(3, dtype=np.float32)
         self._on_output_frames = on_output_frames
+        self._held_vowels = np.zeros(5, dtype=np.float32)
+        self._with_vowels = False
 
     @property
     def frame_count(self) -> int:
@@ -121,20 +127,32 @@ class TrackBuilder:
             count += 1
         if count > start:
             part = np.repeat(self._held[None, :], count - start, axis=0)
+            vowel_part = np.repeat(self._held_vowels[None, :], count - start, axis=0)
             self._parts.append(part)
+            self._vowel_parts.append(vowel_part)
             self._count = count
             if self._on_output_frames is not None:
-                self._on_output_frames(start, part)
+                self._on_output_frames(start, part, vowel_part if self._with_vowels else None)
 
-    def add_block(self, times, weights) -> None:
-        """Adds analysis frames in time order: their times (s) and (n, 3) weights."""
+    def add_block(self, times, weights, vowels=None) -> None:
+        """Adds analysis frames in time order: their times (s), (n, 3) weights and, when the model gives them, (n, 5)
+        vowel weights (the track then carries them, 0 before the first)."""
         weights = np.asarray(weights, dtype=np.float64)
-        for time, row in zip(np.asarray(times, dtype=np.float64), weights):
+        times = np.asarray(times, dtype=np.float64)
+        if vowels is not None:
+            self._with_vowels = True
+            vowels = np.asarray(vowels, dtype=np.float64)
+        for index, (time, row) in enumerate(zip(times, weights)):
             self._emit_until(float(time), False)
             self._held = row.astype(np.float32)
+            if vowels is not None:
+                self._held_vowels = vowels[index].astype(np.float32)
 
     def finish(self, metadata: TrackMetadata) -> LipTrack:
         """Emits the output frames up to the audio's duration and returns the track."""
         self._emit_until(metadata.duration, True)
         weights = np.concatenate(self._parts) if self._parts else np.zeros((0, 3), dtype=np.float32)
-        return LipTrack(metadata=metadata, weights=weights)
+        vowels = None
+        if self._with_vowels:
+            vowels = np.concatenate(self._vowel_parts) if self._vowel_parts else np.zeros((0, 5), dtype=np.float32)
+        return LipTrack(metadata=metadata, weights=weights, vowels=vowels)

@@ -1,5 +1,4 @@
-import { evaluateChannel, type RigChannelMapping, type RigMapping } from '../rigs.js';
-import type { LipWeights } from '../rules.js';
+import { evaluateChannel, type RigChannelMapping, type RigMapping, type RigWeights } from '../rigs.js';
 import { ROWS_PER_CHUNK, fixed4, type Exporter } from './exporter.js';
 import { frameTime, frameWeights } from './track.js';
 
@@ -29,9 +28,9 @@ export class JsonlLines {
    * One frame's line, with its newline.
    *
    * @param time - The frame's time in seconds.
-   * @param weights - The frame's three weights in [0, 1].
+   * @param weights - The frame's three weights in [0, 1], with its vowel weights when the track carries them.
    */
-  line(time: number, weights: Readonly<LipWeights>): string {
+  line(time: number, weights: Readonly<RigWeights>): string {
     let text = `{"time":${number4(time)}`;
     for (let c = 0; c < this.mappings.length; c++) {
       text += (this.keys[c] as string) + number4(evaluateChannel(this.mappings[c] as RigChannelMapping, weights));
@@ -50,7 +49,7 @@ export const jsonlExporter: Exporter = {
   description: 'JSON lines: {"time":…,"<channel>":…} per output frame, 4 decimals',
   *export(track, context) {
     const lines = new JsonlLines(context.rig);
-    const weights: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
+    const weights: RigWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
     let chunk = '';
     for (let k = 0; k < track.frameCount; k++) {
       chunk += lines.line(frameTime(track, k), frameWeights(track, k, weights));
