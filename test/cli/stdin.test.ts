@@ -346,4 +346,13 @@ describe('-f jsonl', () => {
     expect(Object.keys(RIGS.vrm)).toEqual(['aa', 'ih', 'ou', 'ee', 'oh']);
     expect(Math.max(...lines.map((line) => line.aa as number))).toBeGreaterThan(0.3);
   });
+
+  it.each(['oculus', 'arkit'])('streams the vowel-driven %s channels as the file gives them', (rig) => {
+    // The first output frames are decided before the first analysis frame: they must take the zero vowels the
+    // finished track gives them, not the rig's no-vowel fallback (viseme_sil, the linear mix).
+    const file = runCli(['analyze', speechPath, '-f', 'jsonl', '--rig', rig]);
+    const stream = runWithStdin(['analyze', '-', '-f', 'jsonl', '--rig', rig], readFileSync(speechPath));
+    expect(file.status, file.stderr).toBe(0);
+    expect(stream.stdout).toBe(file.stdout);
+  });
 });
