@@ -21,3 +21,4 @@ export {
   VOCAL_TRACT_ESTIMATION,
   REFERENCE_FORMANT_SPACING_HZ,
 } from './vocal-tract.js';
+export { PolyphaseResampler, resamplePcm } from './resampler.js';

@@ -16,6 +16,10 @@ import { LipSyncError } from '../core/errors.js';
  *   before a source is attached; the `cleared` event says when it no longer holds.
  * - `not-supported`: the browser lacks an API this call needs.
  * - `load-failed`: fetching or decoding audio failed.
+ * - `bad-chunk`: a chunk pushed into a PCM stream is not audio it can take: not an ArrayBuffer, a typed array or a
+ *   DataView, a byte length that is not a whole number of frames (an odd length for 16-bit samples), non-finite float
+ *   samples, or base64 that does not decode. Thrown by `push`, never emitted.
+ * - `stream-ended`: audio was pushed into a PCM stream after its `end()` or `dispose()`. Thrown, never emitted.
  * - `disposed`: a method was called on a node after `LipSyncNode.dispose()`; thrown (as a `LipSyncError`), never
  *   emitted as an `error` event.
  *
@@ -34,6 +38,8 @@ export const WEB_ERROR_CODES = [
   'silent-input',
   'not-supported',
   'load-failed',
+  'bad-chunk',
+  'stream-ended',
   'disposed',
 ] as const;
 

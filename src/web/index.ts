@@ -48,6 +48,18 @@ export {
   type AutoplayStatus,
   type GestureResume,
 } from './autoplay.js';
+export {
+  createPcmStream,
+  DEFAULT_START_THRESHOLD_MS,
+  DEFAULT_STREAM_CAPACITY_SECONDS,
+  type PcmStream,
+  type PcmStreamOptions,
+  type PcmStreamEvents,
+  type PcmStreamState,
+  type PcmStreamMoment,
+  type PcmStreamInterruption,
+} from './pcm-stream.js';
+export { decodeBase64Pcm16, decodeBase64, type PcmFormat, type PcmChunk } from './pcm-chunks.js';
 export { loadLipSyncWorklet, defaultWorkletUrl } from './worklet-loader.js';
 export { LipSyncWebError, WEB_ERROR_CODES, microphoneError, type WebErrorCode } from './errors.js';
 export { type Unsubscribe } from './events.js';

@@ -18,6 +18,7 @@ import {
   type ToProcessor,
 } from './protocol.js';
 import { ZeroRunDetector } from './silence.js';
+import { registerPcmPlayer } from './pcm-player.processor.js';
 
 interface WorkletProcessor {
   readonly port: MessagePort;
@@ -183,3 +184,5 @@ class LipSyncProcessor extends AudioWorkletProcessor {
 }
 
 registerProcessor(PROCESSOR_NAME, LipSyncProcessor);
+// The PCM stream player comes with the same module: one URL to serve, one addModule per context.
+registerPcmPlayer();

@@ -52,3 +52,34 @@ export type FromProcessor =
   | { type: 'input'; silent: boolean; contextTime: number }
   | { type: 'error'; message: string }
   | { type: 'disposed'; quanta: number; discontinuities: number };
+
+/** @internal Name of the PCM stream player's processor, registered by the same module. */
+export const PLAYER_PROCESSOR_NAME = 'lipsync-live-pcm-player';
+
+/** @internal `processorOptions` of the PCM stream player. */
+export interface PlayerConfig {
+  /** Rate of the pushed audio in Hz (the processor resamples it to the context's rate). */
+  inputRate: number;
+  /** Interleaved channels per frame. */
+  channels: number;
+  /** Frames of input the ring holds (at the input rate). */
+  ringFrames: number;
+  /** Input frames buffered before playback starts or resumes after an underrun. */
+  startFrames: number;
+}
+
+/** @internal Messages from the main thread to the player. */
+export type ToPlayer =
+  /** Interleaved float samples at the input rate, whole frames; the main thread never overfills the ring. */
+  { type: 'chunk'; samples: Float32Array } | { type: 'end' } | { type: 'interrupt' } | { type: 'dispose' };
+
+/**
+ * @internal Messages from the player. `frame` is a context frame (`currentFrame` units), `consumed` the input
+ * frames the ring has released so far (absolute, including dropped ones), `played` the input frames played.
+ */
+export type FromPlayer =
+  | { type: 'playing'; frame: number; played: number }
+  | { type: 'underrun'; frame: number; played: number }
+  | { type: 'progress'; consumed: number }
+  | { type: 'drained'; frame: number; played: number }
+  | { type: 'interrupted'; frame: number; played: number; dropped: number; consumed: number };

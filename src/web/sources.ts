@@ -26,7 +26,7 @@ export const MAX_VISUAL_LEAD_MS = 1000;
 /** A source connected into a {@link LipSyncNode} by one of the helpers. */
 export interface LipSyncSource {
   /** What the source is. */
-  readonly kind: 'microphone' | 'media-element' | 'media-stream' | 'buffer' | 'node';
+  readonly kind: 'microphone' | 'media-element' | 'media-stream' | 'buffer' | 'node' | 'pcm-stream';
   /** The node that feeds the lip-sync input. */
   readonly output: AudioNode;
   /** Disconnects the source from the node and from the speakers; stops what the helper opened. Safe to call twice. */
@@ -79,7 +79,8 @@ function assertLead(leadMs: number): number {
   return leadMs;
 }
 
-function assertRealtime(node: LipSyncNode, what: string): AudioContext {
+/** @internal The node's context as a realtime AudioContext, or a `not-supported` error naming `what`. */
+export function assertRealtime(node: LipSyncNode, what: string): AudioContext {
   const context = node.context as AudioContext;
   if (typeof context.createMediaStreamSource !== 'function') {
     throw new LipSyncWebError(`${what} needs a realtime AudioContext, not an OfflineAudioContext`, 'not-supported');
@@ -88,10 +89,10 @@ function assertRealtime(node: LipSyncNode, what: string): AudioContext {
 }
 
 /**
- * Wires `tap` into the node and, when asked, through a DelayNode to the speakers; registers
+ * @internal Wires `tap` into the node and, when asked, through a DelayNode to the speakers; registers
  * the source with the node. Returns the playback parts and a teardown.
  */
-function wirePlayback(
+export function wirePlayback(
   node: LipSyncNode,
   tap: AudioNode,
   heard: AudioNode | null,
@@ -133,8 +134,8 @@ function wirePlayback(
   };
 }
 
-/** Adds live `leadMs` and `volume` properties that retune the heard path. */
-function withPlaybackControls<T extends object>(
+/** @internal Adds live `leadMs` and `volume` properties that retune the heard path. */
+export function withPlaybackControls<T extends object>(
   target: T,
   leadNode: DelayNode | null,
   volumeNode: GainNode | null,

@@ -51,3 +51,14 @@ export function loadLipSyncWorklet(context: BaseAudioContext, url: string | URL 
   byUrl.set(href, loading);
   return loading;
 }
+
+/**
+ * @internal The module for a context that needs its processors but has no URL of its own to offer: the load already
+ * made for this context (by `createLipSync`, under whatever URL), else a load of `url`. Loading a second URL into a
+ * context that has the module would register its processors twice, which the browser refuses.
+ */
+export function ensureLipSyncWorklet(context: BaseAudioContext, url?: string | URL): Promise<void> {
+  const first = loaded.get(context)?.values().next();
+  if (url === undefined && first && !first.done) return first.value;
+  return loadLipSyncWorklet(context, url);
+}
