@@ -114,7 +114,12 @@ class LipSyncProcessor extends AudioWorkletProcessor {
       this.expectedFrame = currentFrame;
     }
     // A gap in the frame counter means the render thread skipped quanta; the engine clock would drift from the context.
-    if (currentFrame !== this.expectedFrame) this.discontinuities++;
+    if (currentFrame !== this.expectedFrame) {
+      this.discontinuities++;
+      // The quanta not rendered here were not analysed, so the engine's clock fell behind the context's: move the
+      // origin by the gap so that `contextTime` stays the context time of the audio the frame analysed.
+      this.originFrame += currentFrame - this.expectedFrame;
+    }
     this.expectedFrame = currentFrame + block.length;
     this.quanta++;
     const silent = this.silence.push(block);
