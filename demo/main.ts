@@ -11,6 +11,7 @@ import {
   LipSyncWebError,
   connectMicrophone,
   createLipSync,
+  createPcmStream,
   listMicrophones,
   playAudioBuffer,
   playUrl,
@@ -19,6 +20,7 @@ import {
   type LipSyncBackend,
   type LipSyncNode,
   type LipSyncSource,
+  type PcmStream,
   type WebErrorCode,
   type WebLipSyncFrame,
 } from '../src/web/index.js';
@@ -54,7 +56,8 @@ function element<T extends HTMLElement>(id: string): T {
 /** What is playing, so that a backend switch can reconnect it to the new node. */
 type Current =
   | { kind: 'microphone'; source: LipSyncSource }
-  | { kind: 'buffer'; source: BufferSource; label: string; startedAt: number; offset: number };
+  | { kind: 'buffer'; source: BufferSource; label: string; startedAt: number; offset: number }
+  | { kind: 'stream'; source: PcmStream; socket: WebSocket };
 
 let context: AudioContext | null = null;
 let lipsync: LipSyncNode | null = null;
@@ -250,6 +253,8 @@ const ERROR_ADVICE: Record<WebErrorCode, string> = {
   'silent-input': 'The input is digital silence.',
   'not-supported': 'This browser cannot do that.',
   'load-failed': 'The audio could not be loaded.',
+  'bad-chunk': 'The stream sent something that is not PCM audio.',
+  'stream-ended': 'The stream had already ended: start it again.',
   disposed: 'The lip-sync node was disposed: start again.',
 };
 
@@ -333,6 +338,7 @@ function showBackend(): void {
 function stop(): void {
   const playing = current;
   current = null;
+  if (playing?.kind === 'stream') playing.socket.close();
   playing?.source.dispose();
   // With no audio there is nothing to say: the mouth rests.
   lipsync?.reset();
@@ -392,6 +398,49 @@ async function playLink(url: string, label = url): Promise<void> {
   follow(await playUrl(await node(), url, { leadMs: leadMs() }), label, 0);
 }
 
+/**
+ * The speech sample as a voice agent would send it: the dev server (vite.config.ts) reads it and sends it over a
+ * WebSocket on this page's origin as 24 kHz PCM16 in 40 ms chunks, base64 in JSON events, 20–200 ms late each.
+ */
+async function useStream(): Promise<void> {
+  stop();
+  const target = await node();
+  const stream = await createPcmStream(target, { sampleRate: 24000, leadMs: leadMs() });
+  const socket = new WebSocket(new URL('pcm-stream', location.href.replace(/^http/, 'ws')));
+  const playing: Current = { kind: 'stream', source: stream, socket };
+  current = playing;
+  socket.onmessage = (event: MessageEvent<string>) => {
+    const message = JSON.parse(event.data) as { type: string; delta?: string };
+    if (message.type === 'audio' && message.delta) stream.pushBase64(message.delta);
+    else if (message.type === 'done') stream.end();
+  };
+  socket.onerror = () => reportError(new LipSyncWebError('the stream WebSocket failed', 'load-failed'));
+  stream.on('underrun', ({ playedSeconds }) =>
+    report(`Stream starved after ${playedSeconds.toFixed(2)} s: waiting for audio, the mouth at rest.`),
+  );
+  stream.on('playing', () => report('Streaming the speech sample over a WebSocket (24 kHz PCM16, jittered).'));
+  stream.on('interrupted', ({ heardSeconds, droppedSeconds }) =>
+    report(`Interrupted after ${heardSeconds.toFixed(2)} s heard; ${droppedSeconds.toFixed(2)} s dropped.`),
+  );
+  stream.on('ended', () => {
+    if (current !== playing) return;
+    current = null;
+    socket.close();
+    if (!status.textContent?.startsWith('Interrupted')) report('Finished the stream.');
+  });
+  report('Connecting the stream…');
+}
+
+/** Barge-in: tells the "agent" to stop sending and silences the stream at once. */
+function interruptStream(): void {
+  if (current?.kind !== 'stream') return;
+  // What the server sent before it heard the cancel is dropped here: the stream takes no audio after end().
+  current.socket.onmessage = null;
+  if (current.socket.readyState === WebSocket.OPEN) current.socket.send(JSON.stringify({ type: 'cancel' }));
+  current.source.interrupt();
+  current.source.end();
+}
+
 /** Replaces the node with one of the chosen backend and reconnects what was playing, from where it was. */
 async function switchBackend(): Promise<void> {
   restrictPresets(backendSelect.value as LipSyncBackend);
@@ -410,7 +459,7 @@ async function switchBackend(): Promise<void> {
   else if (playing?.kind === 'buffer') {
     const buffer = playing.source.player.buffer as AudioBuffer;
     if (resumeAt < buffer.duration) playBuffer(target, buffer, playing.label, resumeAt);
-  }
+  } else if (playing?.kind === 'stream') playing.socket.close(); // a stream's audio is gone once played
   if (!target.lastError) report(`Analysing with the ${target.backend} backend.`);
 }
 
@@ -422,7 +471,7 @@ element('device').addEventListener(
 );
 backendSelect.addEventListener('change', run(switchBackend));
 const retuneLead = () => {
-  if (current?.kind === 'buffer') current.source.leadMs = leadMs();
+  if (current?.kind === 'buffer' || current?.kind === 'stream') current.source.leadMs = leadMs();
 };
 leadCheck.addEventListener('change', retuneLead);
 leadInput.addEventListener('input', retuneLead);
@@ -430,6 +479,8 @@ element('sample').addEventListener(
   'click',
   run(() => playLink(new URL('../test/fixtures/speech-48000.wav', import.meta.url).href, 'the speech sample')),
 );
+element('stream').addEventListener('click', run(useStream));
+element('interrupt').addEventListener('click', () => interruptStream());
 element('stop').addEventListener('click', () => (stop(), report('Stopped.')));
 element<HTMLInputElement>('file').addEventListener(
   'change',

@@ -146,8 +146,11 @@ function changedPixels(a: { grey: number[] }, b: { grey: number[] }): number {
 
 // ---- The scenario ------------------------------------------------------------------------------
 
-/** The demo as a user meets it: load, microphone, parameters, backends, stop, an error. */
-function demoScenario(title: string, serve: () => Promise<ServedDemo>): void {
+/**
+ * The demo as a user meets it: load, microphone, parameters, backends, stop, an error; with `streams`, the stream
+ * source too (its WebSocket is the dev server's, so a static copy of the build has none).
+ */
+function demoScenario(title: string, serve: () => Promise<ServedDemo>, streams: boolean): void {
   describe(title, () => {
     let browser: Browser;
     let served: ServedDemo;
@@ -379,6 +382,45 @@ function demoScenario(title: string, serve: () => Promise<ServedDemo>): void {
       expect(warnings).toEqual([]);
     }, 60_000);
 
+    it.runIf(streams)(
+      'the stream source: speech over the WebSocket moves the head, Interrupt silences it and rests the mouth',
+      async () => {
+        const status = () => page.textContent('#status');
+        await hook((demo) => demo.takeMeans());
+        await page.click('#stream');
+        await page.waitForFunction(
+          () => document.getElementById('status')?.textContent?.startsWith('Streaming'),
+          null,
+          {
+            timeout: 20_000,
+          },
+        );
+        await sleep(1500);
+        const streaming = await hook((demo) => demo.takeMeans());
+        expect(streaming.maxMouthOpen).toBeGreaterThan(0.1);
+        expect((await hook((demo) => demo.takeShown())).max).toBeGreaterThan(0.1);
+        await page.click('#interrupt');
+        await page.waitForFunction(
+          () => {
+            const demo = (globalThis as unknown as { lipsyncDemo: DemoHook }).lipsyncDemo;
+            const { kiss, lipsClosed, mouthOpen } = demo.weights();
+            return kiss === 0 && lipsClosed === 0 && mouthOpen === 0;
+          },
+          null,
+          { timeout: 20_000 },
+        );
+        expect(await status()).toMatch(/^Interrupted after \d+\.\d\d s heard; \d+\.\d\d s dropped\.$/);
+        // Nothing plays after the interrupt (the server's chunks still on their way are dropped): the head rests.
+        await hook((demo) => demo.takeShown());
+        await sleep(1000);
+        expect(await hook((demo) => demo.takeShown())).toEqual({ min: 0, max: 0 });
+        expect(await hook((demo) => demo.weights())).toEqual({ kiss: 0, lipsClosed: 0, mouthOpen: 0 });
+        expect(errors).toEqual([]);
+        expect(warnings).toEqual([]);
+      },
+      60_000,
+    );
+
     it('sent no request outside its own origin, and never reloaded', () => {
       expect(foreignRequests).toEqual([]);
       expect(navigations).toBe(1);
@@ -400,8 +442,8 @@ function demoScenario(title: string, serve: () => Promise<ServedDemo>): void {
   });
 }
 
-demoScenario('demo page, production build (vite build), in Chromium', serveBuild);
-demoScenario('demo page through `npm start` (the Vite dev server), in Chromium', serveDev);
+demoScenario('demo page, production build (vite build), in Chromium', serveBuild, false);
+demoScenario('demo page through `npm start` (the Vite dev server), in Chromium', serveDev, true);
 
 describe('demo page through `npm start` in a Chromium without WebGL', () => {
   let browser: Browser;
