@@ -3,7 +3,7 @@ import { spawnSync } from 'node:child_process';
 
 const only = process.argv.slice(2);
 // The benchmark entry points; the other files in bench/ are their helpers. `npm run bench -- engine` runs one.
-const BENCHMARKS = ['engine.mjs', 'cli.mjs', 'web.mjs'];
+const BENCHMARKS = ['engine.mjs', 'cli.mjs', 'web.mjs', 'stream.mjs'];
 const scripts = BENCHMARKS.filter((name) => only.length === 0 || only.some((o) => name.startsWith(o)));
 let failed = 0;
 for (const script of scripts) {
