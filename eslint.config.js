@@ -15,10 +15,26 @@ export default tseslint.config(
     languageOptions: {
       parserOptions: { ecmaFeatures: { jsx: true } },
       globals: Object.fromEntries(
-        ['window', 'document', 'AudioContext', 'addEventListener', 'devicePixelRatio', 'innerWidth', 'innerHeight'].map(
-          (name) => [name, 'readonly'],
-        ),
+        [
+          'window',
+          'document',
+          'AudioContext',
+          'addEventListener',
+          'devicePixelRatio',
+          'innerWidth',
+          'innerHeight',
+          'location',
+          'URLSearchParams',
+          'WebSocket',
+        ].map((name) => [name, 'readonly']),
       ),
+    },
+  },
+  {
+    // The streaming example's stand-in voice agent runs in Node.
+    files: ['examples/**/*.mjs'],
+    languageOptions: {
+      globals: Object.fromEntries(['Buffer', 'performance', 'setTimeout'].map((name) => [name, 'readonly'])),
     },
   },
   {

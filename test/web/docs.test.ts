@@ -18,7 +18,10 @@ describe('docs/web.md', () => {
   it('its code examples type-check against the library', () => {
     const markdown = readFileSync(join(root, 'docs/web.md'), 'utf8');
     const blocks = [...markdown.matchAll(/```js\n([\s\S]*?)```/g)].map((match) => match[1] as string);
-    const examples = blocks.filter((block) => block.includes("from 'lipsync-live/web'"));
+    // The streaming section's page is examples/streaming/main.js verbatim, which streaming-example.test.ts runs.
+    const examples = blocks.filter(
+      (block) => block.includes("from 'lipsync-live/web'") && !block.includes("from 'lipsync-live/three'"),
+    );
     expect(examples.length).toBeGreaterThan(0);
     const quickStart = examples[0] as string;
     expect(quickStart.trimEnd().split('\n').length).toBeLessThanOrEqual(15);
