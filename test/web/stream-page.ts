@@ -56,6 +56,8 @@ export interface SocketRunConfig {
   leadMs?: number;
   /** Interrupt once this many seconds have played (and tell the server to stop). */
   interruptAfterSeconds?: number;
+  /** The stream's `capacitySeconds`; default the library's. */
+  capacitySeconds?: number;
 }
 
 /**
@@ -78,6 +80,7 @@ export async function streamSocketRun(config: SocketRunConfig) {
     startThresholdMs: config.startThresholdMs,
     leadMs: config.leadMs ?? LipSync.DEFAULT_VISUAL_LEAD_MS,
     destination: heardProbe,
+    ...(config.capacitySeconds === undefined ? {} : { capacitySeconds: config.capacitySeconds }),
   });
   const events: StreamEvent[] = [];
   recordEvents(stream, events);

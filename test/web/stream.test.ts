@@ -44,6 +44,7 @@ beforeAll(async () => {
       encoding: query.get('encoding') === 'binary' ? 'binary' : 'json',
       chunkMs: Number(query.get('chunkMs') ?? 40),
       seed: Number(query.get('seed') ?? 1),
+      speed: Number(query.get('speed') ?? 1),
       ...(pause ? { pause: { afterSeconds: pause[0] as number, ms: pause[1] as number } } : {}),
     };
     void sendPcm(socket, pcm, plan);
@@ -188,6 +189,8 @@ describe.each(BROWSERS)('%s', (name) => {
       expect(run.playedSeconds).toBeCloseTo(pcm.length / INPUT_RATE, 9);
       expect(run.arrivals.reduce((sum, arrival) => sum + arrival.frames, 0)).toBe(pcm.length);
       expect(run.leadSeconds).toBeCloseTo(0.05, 6);
+      // Before playback starts nothing is consumed: the chunk that reaches the threshold finds it buffered.
+      expect(Math.max(...run.arrivals.map((arrival) => arrival.buffered))).toBeGreaterThanOrEqual(0.4);
       // Exact whatever the machine did: silence is inserted only where the player reported an underrun.
       expectFramesOf(run.frames, run.events, contextRate);
       const underruns = run.events.filter((event) => event.type === 'underrun').length;
@@ -200,6 +203,23 @@ describe.each(BROWSERS)('%s', (name) => {
       expect(audio.length).toBeGreaterThan(run.arrivals.length / 2);
     }, 60_000);
   }
+
+  it('a reply sent 20× faster than real time into a 1 s ring: the rest waits on the main thread, nothing is lost', async () => {
+    const run = await page.evaluate((config) => window.S.streamSocketRun(config), {
+      socketUrl: `${socketOrigin}/tts?speed=20&seed=13`,
+      contextRate: 48000,
+      inputRate: INPUT_RATE,
+      startThresholdMs: 100,
+      capacitySeconds: 1,
+    });
+    // Far more was pushed ahead than the ring holds.
+    expect(Math.max(...run.arrivals.map((arrival) => arrival.buffered))).toBeGreaterThan(2);
+    expect(run.playedSeconds).toBeCloseTo(pcm.length / INPUT_RATE, 9);
+    expectFramesOf(run.frames, run.events, 48000);
+    console.log(
+      `${name}: 20× real time into a 1 s ring: ${run.events.filter((e) => e.type === 'underrun').length} underruns`,
+    );
+  }, 60_000);
 
   it('a stalled stream is reported as an underrun, the mouth closes while starved, and playback resumes exactly', async () => {
     const run = await page.evaluate((config) => window.S.streamSocketRun(config), {
