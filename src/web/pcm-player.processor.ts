@@ -8,8 +8,9 @@
  * AudioBuffer on both threads, and an interrupt must find and stop each of them. Here the chunks are copied into
  * one ring preallocated at creation, read sample by sample through one resampler whose history spans the joins, so
  * the output is exactly `resamplePcm` of the concatenated stream, with zeros only where the stream starved; an
- * underrun, a start or an interrupt lands on a known context frame. `process()` allocates nothing; the only
- * per-chunk object on this thread is the message that carries the chunk, whose samples are copied and dropped.
+ * underrun, a start or an interrupt lands on a known context frame. `process()` allocates nothing per quantum or
+ * chunk (it posts a message only when playback starts, starves or drains, and when a quarter of the ring has been
+ * freed); the only per-chunk object on this thread is the message that carries the chunk, copied into the ring.
  */
 import { PolyphaseResampler } from '../core/resampler.js';
 import { PLAYER_PROCESSOR_NAME, type FromPlayer, type PlayerConfig, type ToPlayer } from './protocol.js';
@@ -119,7 +120,7 @@ class PcmPlayerProcessor extends AudioWorkletProcessor {
     if (this.disposed) return false;
     const output = outputs[0] as Float32Array[];
     const quantum = (output[0] as Float32Array).length;
-    for (const channel of output) channel.fill(0);
+    for (let c = 0; c < output.length; c++) (output[c] as Float32Array).fill(0);
     const resampler = this.resampler;
     if (this.state === 'waiting' || this.state === 'starved') {
       const ahead = this.known - resampler.inputNeeded + 1;
