@@ -10,6 +10,7 @@
 // Needs a build (dist/web/lipsync.worklet.js): `npm run bench` builds first.
 import { existsSync, mkdirSync, readFileSync, readdirSync } from 'node:fs';
 import { createServer } from 'node:http';
+import { setTimeout as delay } from 'node:timers/promises';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 import { build } from 'esbuild';
 import { chromium } from 'playwright-core';
@@ -194,7 +195,7 @@ try {
     while (!done.value) {
       const elapsed = (Date.now() - started) / 1000;
       samples.push({ t: elapsed, rss: rendererRssMb(), heap: await heapMb() });
-      for (let waited = 0; waited < 30_000 && !done.value; waited += 500) await new Promise((r) => setTimeout(r, 500));
+      for (let waited = 0; waited < 30_000 && !done.value; waited += 500) await delay(500);
     }
     return long;
   })();
