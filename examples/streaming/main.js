@@ -31,8 +31,9 @@ startButton.onclick = async () => {
   await context.resume(); // audio starts only inside a user gesture
   stream?.dispose();
   socket?.close();
-  // One stream per reply: 24 kHz 16-bit mono, played gaplessly, heard 50 ms after the mouth moves.
-  stream = await createPcmStream(lipsync, { sampleRate: 24000, startThresholdMs: 150 });
+  // One stream per reply: 24 kHz 16-bit mono, played gaplessly, heard 50 ms after the mouth moves;
+  // 250 ms buffered first absorbs the agent's 20–200 ms of network jitter.
+  stream = await createPcmStream(lipsync, { sampleRate: 24000, startThresholdMs: 250 });
   stream.on('playing', () => (status.textContent = 'Speaking.'));
   stream.on('underrun', () => (status.textContent = 'Waiting for audio (the mouth rests)…'));
   stream.on(

@@ -73,23 +73,24 @@ describe('examples/streaming in Chromium, with its server.mjs', () => {
   });
 
   const status = () => page.textContent('#status');
-  /** The largest mouthOpen of the node's weights over `ms`, read every 20 ms. */
+  /** The stream has started playing (an underrun on a loaded machine shows "Waiting for audio…" meanwhile). */
+  const speaking = () => /^(Speaking|Waiting for audio)/.test(document.querySelector('#status')?.textContent ?? '');
+  /** The largest mouthOpen of the frames the node delivers over `ms` (every frame, however busy the page is). */
   const peakMouth = (ms: number) =>
     page.evaluate(async (ms) => {
-      const node = (window as unknown as { lipsync: { weights: { mouthOpen: number } } }).lipsync;
+      type Node = { on(type: 'frame', listener: (frame: { mouthOpen: number }) => void): () => void };
       let peak = 0;
-      for (const end = performance.now() + ms; performance.now() < end;) {
-        peak = Math.max(peak, node.weights.mouthOpen);
-        await new Promise((resolve) => setTimeout(resolve, 20));
-      }
+      const off = (window as unknown as { lipsync: Node }).lipsync.on('frame', (frame) => {
+        peak = Math.max(peak, frame.mouthOpen);
+      });
+      await new Promise((resolve) => setTimeout(resolve, ms));
+      off();
       return peak;
     }, ms);
 
   it('Start streams the reply into the head; Interrupt silences it and rests the mouth', async () => {
     await page.click('#start');
-    await page.waitForFunction(() => document.querySelector('#status')?.textContent === 'Speaking.', null, {
-      timeout: 20_000,
-    });
+    await page.waitForFunction(speaking, null, { timeout: 30_000 });
     expect(await peakMouth(1500)).toBeGreaterThan(0.1);
     await page.click('#interrupt');
     await page.waitForFunction(() => document.querySelector('#status')?.textContent?.startsWith('Interrupted'), null, {
@@ -107,9 +108,7 @@ describe('examples/streaming in Chromium, with its server.mjs', () => {
 
   it('Start again plays a new reply to its end', async () => {
     await page.click('#start');
-    await page.waitForFunction(() => document.querySelector('#status')?.textContent === 'Speaking.', null, {
-      timeout: 20_000,
-    });
+    await page.waitForFunction(speaking, null, { timeout: 30_000 });
     expect(await peakMouth(1000)).toBeGreaterThan(0.1);
     await page.waitForFunction(() => document.querySelector('#status')?.textContent === 'Done.', null, {
       timeout: 30_000,
