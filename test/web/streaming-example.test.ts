@@ -93,9 +93,16 @@ describe('examples/streaming in Chromium, with its server.mjs', () => {
     await page.waitForFunction(speaking, null, { timeout: 30_000 });
     expect(await peakMouth(1500)).toBeGreaterThan(0.1);
     await page.click('#interrupt');
-    await page.waitForFunction(() => document.querySelector('#status')?.textContent?.startsWith('Interrupted'), null, {
-      timeout: 20_000,
-    });
+    // On a timeout, say what the page showed instead (it failed once under the whole suite's load, unexplained).
+    await page
+      .waitForFunction(() => document.querySelector('#status')?.textContent?.startsWith('Interrupted'), null, {
+        timeout: 30_000,
+      })
+      .catch(async (error: unknown) => {
+        throw new Error(`no "Interrupted" status: "${await status()}"; page errors: ${errors.join('; ') || 'none'}`, {
+          cause: error,
+        });
+      });
     expect(await status()).toMatch(/^Interrupted after \d+\.\d\d s\.$/);
     await page.waitForFunction(
       () => (window as unknown as { lipsync: { weights: { mouthOpen: number } } }).lipsync.weights.mouthOpen === 0,
