@@ -22,3 +22,4 @@ export {
   VOCAL_TRACT_ESTIMATION,
   REFERENCE_FORMANT_SPACING_HZ,
 } from './vocal-tract.js';
+export { PolyphaseResampler, resamplePcm } from './resampler.js';

@@ -20,6 +20,7 @@ import {
   writeVowels,
 } from './protocol.js';
 import { ZeroRunDetector } from './silence.js';
+import { registerPcmPlayer } from './pcm-player.processor.js';
 
 interface WorkletProcessor {
   readonly port: MessagePort;
@@ -115,7 +116,12 @@ class LipSyncProcessor extends AudioWorkletProcessor {
       this.expectedFrame = currentFrame;
     }
     // A gap in the frame counter means the render thread skipped quanta; the engine clock would drift from the context.
-    if (currentFrame !== this.expectedFrame) this.discontinuities++;
+    if (currentFrame !== this.expectedFrame) {
+      this.discontinuities++;
+      // The quanta not rendered here were not analysed, so the engine's clock fell behind the context's: move the
+      // origin by the gap so that `contextTime` stays the context time of the audio the frame analysed.
+      this.originFrame += currentFrame - this.expectedFrame;
+    }
     this.expectedFrame = currentFrame + block.length;
     this.quanta++;
     const silent = this.silence.push(block);
@@ -188,3 +194,5 @@ class LipSyncProcessor extends AudioWorkletProcessor {
 }
 
 registerProcessor(PROCESSOR_NAME, LipSyncProcessor);
+// The PCM stream player comes with the same module: one URL to serve, one addModule per context.
+registerPcmPlayer();
