@@ -8,27 +8,13 @@
 //      every 30 s: the renderer process's resident set (it holds the page, the audio thread and the worklet) and
 //      the page's JS heap after a forced garbage collection, with the slope over the run's second half.
 // Needs a build (dist/web/lipsync.worklet.js): `npm run bench` builds first.
-import { existsSync, mkdirSync, readFileSync, readdirSync } from 'node:fs';
-import { createServer } from 'node:http';
+import { mkdirSync, readFileSync, readdirSync } from 'node:fs';
 import { setTimeout as delay } from 'node:timers/promises';
-import { fileURLToPath, pathToFileURL } from 'node:url';
+import { pathToFileURL } from 'node:url';
 import { build } from 'esbuild';
-import { chromium } from 'playwright-core';
+import { envSeconds as seconds, launchChromium, readBuiltWorklet, root, servePage } from './browser-bench.mjs';
 
-const root = fileURLToPath(new URL('../', import.meta.url));
-const workletPath = `${root}dist/web/lipsync.worklet.js`;
-if (!existsSync(workletPath)) {
-  console.error('lipsync-live: dist/web/lipsync.worklet.js is missing; run `npm run build` first');
-  process.exit(1);
-}
-function seconds(name, fallback) {
-  const value = Number(process.env[name] ?? fallback);
-  if (!(value > 0)) {
-    console.error(`lipsync-live: ${name} must be a positive number of seconds (got ${process.env[name]})`);
-    process.exit(1);
-  }
-  return value;
-}
+const worklet = readBuiltWorklet();
 const shortSeconds = seconds('LIPSYNC_BENCH_STREAM_SHORT_SECONDS', 60);
 const longSeconds = seconds('LIPSYNC_BENCH_STREAM_SECONDS', 600);
 
@@ -74,26 +60,11 @@ const page = (
     logLevel: 'warning',
   })
 ).outputFiles[0].text;
-const worklet = readFileSync(workletPath);
-const html =
-  '<!doctype html><meta charset="utf-8"><title>stream bench</title><script type="module" src="/bench.js"></script>';
-const server = createServer((request, response) => {
-  const routes = {
-    '/': [html, 'text/html'],
-    '/bench.js': [page, 'text/javascript'],
-    '/dist/web/lipsync.worklet.js': [worklet, 'text/javascript'],
-  };
-  const route = routes[new URL(request.url ?? '/', 'http://x').pathname];
-  if (!route) return void response.writeHead(404).end();
-  response.writeHead(200, { 'content-type': route[1], 'cache-control': 'no-store' });
-  response.end(route[0]);
-});
+const { server, origin } = await servePage({ title: 'stream bench', script: page, worklet });
 attachPcmSocket(server, '/tts', (socket, request) => {
   const duration = Number(new URL(request.url, 'http://x').searchParams.get('seconds'));
   void sendPcm(socket, looped(duration), { sampleRate: 24000, chunkMs: 40, jitterMs: [20, 200], seed: 3 });
 });
-await new Promise((resolve) => server.listen(0, '127.0.0.1', resolve));
-const origin = `http://127.0.0.1:${server.address().port}`;
 
 /** Resident set of this process's Chromium renderers, in MB (from /proc: every descendant with --type=renderer). */
 function rendererRssMb() {
@@ -135,18 +106,7 @@ function slope(xs, ys) {
   return den ? num / den : 0;
 }
 
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium',
-  headless: true,
-  args: [
-    '--no-sandbox',
-    '--disable-gpu',
-    '--disable-background-networking',
-    '--disable-component-update',
-    '--disable-sync',
-    '--no-first-run',
-    '--autoplay-policy=no-user-gesture-required',
-  ],
+const browser = await launchChromium({
   // No PulseAudio: Chromium renders into its fake output at once (see test/helpers/browser.ts).
   env: { ...process.env, PULSE_SERVER: 'unix:/nonexistent/lipsync-live-bench-no-pulseaudio' },
 });

@@ -7,27 +7,10 @@
 //   3. the same over a SharedArrayBuffer (LIPSYNC_BENCH_SHARED_SECONDS, default 60 s);
 //   4. the machine's baseline: underruns with no lip-sync node (LIPSYNC_BENCH_BASELINE_SECONDS, default 120 s).
 // Needs a build (dist/web/lipsync.worklet.js): the npm script builds first.
-import { existsSync } from 'node:fs';
-import { createServer } from 'node:http';
-import { readFile } from 'node:fs/promises';
-import { fileURLToPath } from 'node:url';
 import { build } from 'esbuild';
-import { chromium } from 'playwright-core';
+import { envSeconds as seconds, launchChromium, readBuiltWorklet, root, servePage } from './browser-bench.mjs';
 
-const root = fileURLToPath(new URL('../', import.meta.url));
-const workletPath = `${root}dist/web/lipsync.worklet.js`;
-if (!existsSync(workletPath)) {
-  console.error('lipsync-live: dist/web/lipsync.worklet.js is missing; run `npm run build` first');
-  process.exit(1);
-}
-function seconds(name, fallback) {
-  const value = Number(process.env[name] ?? fallback);
-  if (!(value > 0)) {
-    console.error(`lipsync-live: ${name} must be a positive number of seconds (got ${process.env[name]})`);
-    process.exit(1);
-  }
-  return value;
-}
+const worklet = readBuiltWorklet();
 const liveSeconds = seconds('LIPSYNC_BENCH_LIVE_SECONDS', 600);
 const sharedSeconds = seconds('LIPSYNC_BENCH_SHARED_SECONDS', 60);
 const baselineSeconds = seconds('LIPSYNC_BENCH_BASELINE_SECONDS', 120);
@@ -42,45 +25,11 @@ const bundled = await build({
   logLevel: 'warning',
 });
 const pageScript = bundled.outputFiles[0].text;
-const worklet = await readFile(workletPath);
-const html = '<!doctype html><meta charset="utf-8"><title>bench</title><script type="module" src="/bench.js"></script>';
 // Cross-origin isolation gives performance.now() its fine (5 µs) resolution for the main-thread figures.
-const headers = {
-  'cross-origin-opener-policy': 'same-origin',
-  'cross-origin-embedder-policy': 'require-corp',
-  'cache-control': 'no-store',
-};
-const server = createServer((request, response) => {
-  const routes = {
-    '/': [html, 'text/html'],
-    '/bench.js': [pageScript, 'text/javascript'],
-    '/dist/web/lipsync.worklet.js': [worklet, 'text/javascript'],
-  };
-  const route = routes[new URL(request.url ?? '/', 'http://x').pathname];
-  if (!route) {
-    response.writeHead(404, headers);
-    response.end();
-    return;
-  }
-  response.writeHead(200, { ...headers, 'content-type': route[1] });
-  response.end(route[0]);
-});
-await new Promise((resolve) => server.listen(0, '127.0.0.1', resolve));
-const origin = `http://127.0.0.1:${server.address().port}`;
+const headers = { 'cross-origin-opener-policy': 'same-origin', 'cross-origin-embedder-policy': 'require-corp' };
+const { server, origin } = await servePage({ title: 'bench', script: pageScript, worklet, headers });
 
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium',
-  headless: true,
-  args: [
-    '--no-sandbox',
-    '--disable-gpu',
-    '--disable-background-networking',
-    '--disable-component-update',
-    '--disable-sync',
-    '--no-first-run',
-    '--autoplay-policy=no-user-gesture-required',
-  ],
-});
+const browser = await launchChromium();
 try {
   const page = await browser.newPage();
   page.on('pageerror', (error) => console.error('page error:', error.message));
