@@ -21,11 +21,11 @@ import math
 
 import numpy as np
 
-from .jsmath import js_round
+from .jsmath import js_max, js_min, js_round
 from .options import ResolvedOptions
 from .tables_data import load_table
 from .vocal_tract import FormantSpacing, VocalTractEstimator
-from .vowels import VOWEL_TUNING, VowelEstimator
+from .vowels import VOWEL_TUNING, FormantTracker, VowelEstimator
 
 #: The constants of the model, in physical units, each documented in ``src/core/tables/default-model.json``
 #: (the file ``DEFAULT_MODEL_TUNING`` in TypeScript is read from; the package carries a copy).
@@ -39,15 +39,6 @@ BAND_CHUNK_FRAMES = 64
 def _clamp01(value: float) -> float:
     # JavaScript's clamp01: NaN becomes 0.
     return 1.0 if value > 1 else (value if value > 0 else 0.0)
-
-
-def _js_max(a: float, b: float) -> float:
-    # Math.max: NaN if either is NaN (Python's max() depends on the argument order).
-    return math.nan if a != a or b != b else (a if a >= b else b)
-
-
-def _js_min(a: float, b: float) -> float:
-    return math.nan if a != a or b != b else (a if a <= b else b)
 
 
 def _next_power_of_two(value: int) -> int:
@@ -100,6 +91,9 @@ class DefaultModel:
         self.smooth_closed = 0.0
         #: The voice's reference rounding balance in dB (the median of its vowel nuclei, tracked by sign steps).
         self.round_reference = float(tuning["roundReferenceDb"])
+        #: The formants of the speech frames (the kiss's rounding score and the vowel stage read them).
+        self.formants = FormantTracker(sample_rate, self.fft_size)
+        self._kiss_formant_reference_db = [20 * math.log10(hz) for hz in tuning["kissFormantReferenceHz"]]
         #: The vowel stage, or None when the option ``vowels`` is off.
         self.vowel_stage = None
         self.update(options, sample_rate, hop_seconds)
@@ -117,10 +111,11 @@ class DefaultModel:
         self.release_rate = 1 - math.exp(-hop_seconds / release_s) if release_s > 0 else 1
         self.attack_rate = 1 - math.exp(-hop_seconds / attack_s) if attack_s > 0 else 1
         self.auto_gamma = options.vocal_tract == "auto"
+        self.formants.set_hop(hop_seconds)
         if not options.vowels:
             self.vowel_stage = None
         elif self.vowel_stage is None:
-            self.vowel_stage = VowelEstimator(self.sample_rate, self.fft_size)
+            self.vowel_stage = VowelEstimator(self.sample_rate, self.fft_size, self.formants)
         if self.vowel_stage is not None:
             self.vowel_stage.set_rates(hop_seconds, self.attack_rate, self.release_rate)
         self._set_gamma(self.vocal_tract.gamma if self.auto_gamma else options.vocal_tract)
@@ -155,6 +150,7 @@ class DefaultModel:
         self.saw_digital_silence = False
         self.voiced_onset = False
         self.smooth_open = self.smooth_kiss = self.smooth_closed = 0.0
+        self.formants.reset()
         if self.vowel_stage is not None:
             self.vowel_stage.reset()
 
@@ -213,27 +209,27 @@ class DefaultModel:
             if filled and not has_signal:
                 self.saw_digital_silence = True
             if has_signal and not self.primed:
-                self.peak = _js_max(speech_db, t["initialPeakDb"] + self.trim_db)
+                self.peak = js_max(speech_db, t["initialPeakDb"] + self.trim_db)
                 self.open_peak = self.peak - (speech_db - open_db)
                 self.voice_peak = self.peak - (speech_db - low_db)
                 # Audio that starts in digital silence (a file, a TTS voice) begins with speech, not with the
                 # room's noise: its floors start where the relative gate starts, below the peak.
                 below = self.peak - t["relativeGateDb"] - speech_db if self.saw_digital_silence else 0
-                self.speech_floor = speech_db + _js_min(0, below)
-                self.fricative_floor = fricative_db + _js_min(0, below)
+                self.speech_floor = speech_db + js_min(0, below)
+                self.fricative_floor = fricative_db + js_min(0, below)
                 self.primed = True
             gate = 0.0
             if has_signal:
                 decay = t["peakDecayDbPerS"] * self.last_gate + t["silentPeakDecayDbPerS"] * (1 - self.last_gate)
-                self.peak = _js_max(speech_db, self.peak - decay * dt)
+                self.peak = js_max(speech_db, self.peak - decay * dt)
                 rise = t["floorRiseDbPerS"] * dt
-                self.speech_floor = _js_max(_js_min(speech_db, self.speech_floor + rise), self.peak - t["maxRangeDb"])
-                self.fricative_floor = _js_min(fricative_db, self.fricative_floor + rise)
+                self.speech_floor = js_max(js_min(speech_db, self.speech_floor + rise), self.peak - t["maxRangeDb"])
+                self.fricative_floor = js_min(fricative_db, self.fricative_floor + rise)
                 over_floor = _clamp01((speech_db - self.speech_floor - t["gateLowDb"]) / (t["gateHighDb"] - t["gateLowDb"]))
                 below_peak = _clamp01((speech_db - self.peak + t["relativeGateDb"]) / t["relativeGateSpanDb"])
-                gate = _js_min(over_floor, below_peak)
-                self.open_peak = _js_max(open_db, self.open_peak - t["peakDecayDbPerS"] * dt * gate)
-                self.voice_peak = _js_max(low_db, self.voice_peak - t["peakDecayDbPerS"] * dt * gate)
+                gate = js_min(over_floor, below_peak)
+                self.open_peak = js_max(open_db, self.open_peak - t["peakDecayDbPerS"] * dt * gate)
+                self.voice_peak = js_max(low_db, self.voice_peak - t["peakDecayDbPerS"] * dt * gate)
             self.last_gate = gate
 
             jaw_weight = t["f1Floor"] + (1 - t["f1Floor"]) * _clamp01((f1_balance - t["f1StartDb"]) / t["f1SpanDb"])
@@ -243,7 +239,7 @@ class DefaultModel:
             # band; once it was, voiceless consonants inside words keep their jaw until the gate closes again.
             if gate < t["voicedOnsetGate"]:
                 self.voiced_onset = False
-            voiced_level = _js_min(
+            voiced_level = js_min(
                 _clamp01((low_db - self.voice_peak - t["voicedLevelStartDb"]) / t["voicedLevelSpanDb"]),
                 _clamp01((low_db - speech_db - t["voicedBalanceStartDb"]) / t["voicedBalanceSpanDb"]),
             )
@@ -255,14 +251,20 @@ class DefaultModel:
             # Rounding lowers F2 and F3: energy leaves 2.4-3 kHz while the F1 region keeps it. The voice's (and the
             # microphone's) spectral tilt shifts the balance of every vowel alike: the running reference takes it away.
             rounding = low_db - high_db
+            # Rounding also lowers the formants themselves: the frame's LPC formants, divided by gamma, add how far
+            # each is below a neutral vowel's, in dB, weighted (F2 most); a frame without formants adds nothing.
+            formant_lowering = 0.0
+            if self.formants.measure(power[index], gate):
+                f = self.formants.formants
+                for n, weight in enumerate(t["kissFormantWeights"]):
+                    level_db = 20 * math.log10(f[n] / self.gamma)
+                    formant_lowering += weight * (self._kiss_formant_reference_db[n] - level_db)
             voiced_vowel = _clamp01(open_level * t["kissLevelGain"]) if t["kissLevelGain"] > 0 else 1
             # An open back vowel (/a/ of "hot") balances like a rounded one; its high F1 tells it apart.
             low_f1 = 1 - _clamp01((f1_balance - t["kissF1StartDb"]) / t["kissF1SpanDb"])
+            rounding_score = rounding - self.round_reference + formant_lowering
             kiss_target = (
-                _clamp01((rounding - self.round_reference - t["roundStartDb"]) / t["roundSpanDb"])
-                * gate
-                * voiced_vowel
-                * low_f1
+                _clamp01((rounding_score - t["roundStartDb"]) / t["roundSpanDb"]) * gate * voiced_vowel * low_f1
             )
             vowel_nucleus = gate >= t["vowelGate"] and open_level >= t["vowelLevel"]
             # The reference walks towards the median balance of the voice's vowel nuclei (most of them unrounded).
@@ -282,7 +284,7 @@ class DefaultModel:
                     self.measured_seconds += dt
                 # Once settled, one measured frame stands for the whole interval, so the median weighs the voice
                 # as before.
-                self.vocal_tract.add_spacing(spacing, _js_max(dt, interval) if settled else dt)
+                self.vocal_tract.add_spacing(spacing, js_max(dt, interval) if settled else dt)
                 estimate = self.vocal_tract.gamma
                 # The new bands apply from the next frame on; small steps are not worth moving the bin edges for.
                 if abs(estimate - self.gamma) >= t["gammaStep"]:
@@ -305,7 +307,11 @@ class DefaultModel:
             if vowels is not None:
                 # The vowels split the voiced level, which saturates early: a close /i u/ is as much a vowel as an /a/.
                 vowels[index] = self.vowel_stage.analyse(
-                    power[index], self.gamma, _clamp01(self.smooth_kiss), _clamp01(open_level * level_gain) * gate, gate
+                    power[index],
+                    self.gamma,
+                    (rounding_score - t["roundStartDb"]) / t["roundSpanDb"],
+                    _clamp01(open_level * level_gain) * gate,
+                    gate,
                 )
             energies[index] = (
                 speech_db - self.speech_floor if has_signal else 0.0,

@@ -1,9 +1,10 @@
 """The vowel stage, mirroring ``src/core/vowels.ts``: five weights a i u e o per frame.
 
 A nearest-prototype rule in the plane of the first two formants divided by the vocal-tract factor gamma, with the
-kiss weight as a third coordinate: on a speech frame (gate >= ``measureGate``) F1 and F2 come from the LPC envelope
-(:class:`~lipsync_live.vocal_tract.FormantSpacing`); each class gets exp(-d^2 / T) with
-d^2 = (ln F1/gamma F1p)^2 + (ln F2/gamma F2p)^2 + w (kiss - kiss_p)^2, normalised over the five (the mix), which
+frame's rounding as a third coordinate: on a speech frame (gate >= ``measureGate``) F1 and F2 come from the LPC envelope
+(:class:`FormantTracker`); each class gets exp(-d^2 / T) with
+d^2 = (ln F1/gamma F1p)^2 + (ln F2/gamma F2p)^2 + w (r - r_p)^2 (r clamped to ``roundingRange``), normalised over the
+five (the mix), which
 follows with the vowel attack/release; other frames keep it. The weights are the mix times the voiced level, which
 follows its target with the model's attack/release. The constants are ``tables/vowels.json``, shared with TypeScript.
 """
@@ -14,12 +15,13 @@ import math
 
 import numpy as np
 
-from .jsmath import js_round
+from .jsmath import js_max, js_min, js_round
 from .tables_data import load_table
 from .vocal_tract import VOCAL_TRACT_ESTIMATION, FormantSpacing
 
 #: The vowel stage's constants, read from ``tables/vowels.json`` (``VOWEL_TUNING`` in TypeScript): ``prototypes``
-#: (per class ``f1Hz``, ``f2Hz`` at gamma = 1 and ``kiss``), ``kissWeight``, ``temperature`` (in units of d^2),
+#: (per class ``f1Hz``, ``f2Hz`` at gamma = 1 and ``rounding``), ``roundingWeight``, ``roundingRange``, ``temperature``
+#: (in units of d^2),
 #: ``attackMs`` and ``releaseMs`` (ms, the mix's time constants), ``levelGain`` and ``paperLevelGain`` (the voiced
 #: level's gain under each model),
 #: ``measureGate`` (0-1), ``narrowBandLpcOrder`` (below 10 kHz, and for band-limited voices), ``bandLimitHz`` (Hz),
@@ -36,7 +38,7 @@ _PROTOTYPES = [
     (
         math.log(VOWEL_TUNING["prototypes"][name]["f1Hz"]),
         math.log(VOWEL_TUNING["prototypes"][name]["f2Hz"]),
-        VOWEL_TUNING["prototypes"][name]["kiss"],
+        VOWEL_TUNING["prototypes"][name]["rounding"],
     )
     for name in VOWEL_NAMES
 ]
@@ -47,12 +49,14 @@ def _clamp01(value: float) -> float:
     return 1.0 if value > 1 else (value if value > 0 else 0.0)
 
 
-class VowelEstimator:
-    """The vowel stage's state; it must see the frames in order.
+class FormantTracker:
+    """The formants of the speech frames, as ``FormantTracker`` in TypeScript: an LPC reader of 0-5 kHz on wideband
+    audio, a lower-order reader of 0 ... ``bandLimitHz`` below 10 kHz and for telephone-band audio at a wideband rate
+    (found by the running band ratio). The default model's kiss and the vowel stage share one per frame.
 
     Args:
         sample_rate: Sample rate in Hz.
-        fft_size: Transform length of the power spectra passed to :meth:`analyse`.
+        fft_size: Transform length of the power spectra passed to :meth:`measure`.
     """
 
     def __init__(self, sample_rate: float, fft_size: int) -> None:
@@ -70,10 +74,8 @@ class VowelEstimator:
         self.top_bin = max(self._wide.top_bin, self._band_top_bin)
         self._band_ratio_db = 0.0
         self._band_rate = 1.0
-        self._mix = [0.0] * len(VOWEL_NAMES)
-        self._level = 0.0
-        self._mix_attack = self._mix_release = 1.0
-        self._level_attack = self._level_release = 1.0
+        #: Whether the last :meth:`measure` read this frame's formants.
+        self.fresh = False
 
     @property
     def band_ratio(self) -> float:
@@ -85,9 +87,71 @@ class VowelEstimator:
         """Whether the voice is read as band-limited (nothing above ``bandLimitHz``), with the narrow-band reader."""
         return self._narrow is not None and self._band_ratio_db < VOWEL_TUNING["bandLimitedBelowDb"]
 
+    @property
+    def formants(self):
+        """F1, F2, F3 in Hz of the last frame that gave three formants, from the reader in use (all 0 before any)."""
+        return self._narrow.formants if self.band_limited else self._wide.formants
+
+    def set_hop(self, hop_seconds: float) -> None:
+        """Sets the hop (the band ratio's time step)."""
+        self._band_rate = 1 - math.exp(-hop_seconds / VOWEL_TUNING["bandRatioSeconds"])
+
+    def reset(self) -> None:
+        """Forgets the band ratio."""
+        self._band_ratio_db = 0.0
+        self.fresh = False
+
+    def measure(self, power, voicing: float) -> bool:
+        """Reads one frame's formants when ``voicing`` (0-1) is at least ``measureGate``; returns :attr:`fresh`."""
+        self.fresh = False
+        if voicing < VOWEL_TUNING["measureGate"]:
+            return False
+        if self._narrow is not None:
+            # Summed bin by bin in order, as the TypeScript loops do.
+            low = float(np.cumsum(power[1 : self._band_limit_bin])[-1]) if self._band_limit_bin > 1 else 0.0
+            high = float(np.cumsum(power[self._band_limit_bin : self._band_top_bin + 1])[-1])
+            ratio = 10 * math.log10((high + 1e-30) / (low + 1e-30))
+            self._band_ratio_db += (ratio - self._band_ratio_db) * self._band_rate
+        reader = self._narrow if self.band_limited else self._wide
+        self.fresh = math.isfinite(reader.measure(power))
+        return self.fresh
+
+
+class VowelEstimator:
+    """The vowel stage's state; it must see the frames in order.
+
+    Args:
+        sample_rate: Sample rate in Hz.
+        fft_size: Transform length of the power spectra passed to :meth:`analyse`.
+        tracker: A :class:`FormantTracker` the caller measures every frame before :meth:`analyse` (the default model
+            shares its own); default a new one, measured by :meth:`analyse`.
+    """
+
+    def __init__(self, sample_rate: float, fft_size: int, tracker: "FormantTracker | None" = None) -> None:
+        self._owns_tracker = tracker is None
+        #: The formant reader (the estimator's own or its owner's).
+        self.tracker = tracker if tracker is not None else FormantTracker(sample_rate, fft_size)
+        #: Highest spectrum bin the formant reading needs.
+        self.top_bin = self.tracker.top_bin
+        self._mix = [0.0] * len(VOWEL_NAMES)
+        self._level = 0.0
+        self._mix_attack = self._mix_release = 1.0
+        self._level_attack = self._level_release = 1.0
+
+    @property
+    def band_ratio(self) -> float:
+        """The tracker's running band ratio in dB."""
+        return self.tracker.band_ratio
+
+    @property
+    def band_limited(self) -> bool:
+        """Whether the voice is read as band-limited."""
+        return self.tracker.band_limited
+
     def set_rates(self, hop_seconds: float, level_attack: float, level_release: float) -> None:
         """Sets the mix's own attack/release per hop (from the table) and the voiced level's rates (0-1 per frame)."""
-        self._band_rate = 1 - math.exp(-hop_seconds / VOWEL_TUNING["bandRatioSeconds"])
+        if self._owns_tracker:
+            self.tracker.set_hop(hop_seconds)
         self._mix_attack = 1 - math.exp(-hop_seconds / (VOWEL_TUNING["attackMs"] / 1000))
         self._mix_release = 1 - math.exp(-hop_seconds / (VOWEL_TUNING["releaseMs"] / 1000))
         self._level_attack = level_attack
@@ -97,37 +161,35 @@ class VowelEstimator:
         """Forgets the mix and the level (all weights 0)."""
         self._mix = [0.0] * len(VOWEL_NAMES)
         self._level = 0.0
-        self._band_ratio_db = 0.0
+        if self._owns_tracker:
+            self.tracker.reset()
 
-    def analyse(self, power, gamma: float, kiss: float, level_target: float, voicing: float) -> tuple:
+    def analyse(self, power, gamma: float, rounding: float, level_target: float, voicing: float) -> tuple:
         """Analyses one frame and returns its five weights (a, i, u, e, o).
 
         Args:
             power: Power spectrum of the frame (any scale), bins 0 ... :attr:`top_bin` at least.
             gamma: The vocal-tract factor in use.
-            kiss: The frame's kiss weight (0-1).
+            rounding: The frame's rounding in kiss units (0 where kiss starts, 1 full, below 0 spread: the default
+                model's rounding score over its span, unclamped; under the paper model its kiss weight).
             level_target: The voiced level this frame calls for (0-1).
-            voicing: How surely the frame is speech (0-1); formants are read when it is at least ``measureGate``.
+            voicing: How surely the frame is speech (0-1); formants are read when it is at least ``measureGate`` (by
+                the estimator's own tracker; a shared one was measured by its owner).
         """
         t = VOWEL_TUNING
-        speech = voicing >= t["measureGate"]
-        if speech and self._narrow is not None:
-            # Summed bin by bin in order, as the TypeScript loops do.
-            low = float(np.cumsum(power[1 : self._band_limit_bin])[-1]) if self._band_limit_bin > 1 else 0.0
-            high = float(np.cumsum(power[self._band_limit_bin : self._band_top_bin + 1])[-1])
-            ratio = 10 * math.log10((high + 1e-30) / (low + 1e-30))
-            self._band_ratio_db += (ratio - self._band_ratio_db) * self._band_rate
-        reader = self._narrow if self.band_limited else self._wide
-        if speech and math.isfinite(reader.measure(power)):
-            f = reader.formants
+        fresh = self.tracker.measure(power, voicing) if self._owns_tracker else self.tracker.fresh
+        if fresh:
+            f = self.tracker.formants
             log_f1 = math.log(f[0] / gamma)
             log_f2 = math.log(f[1] / gamma)
+            lowest, highest = t["roundingRange"]
+            r = js_min(highest, js_max(lowest, rounding))
             distances = []
-            for p_f1, p_f2, p_kiss in _PROTOTYPES:
+            for p_f1, p_f2, p_rounding in _PROTOTYPES:
                 d1 = log_f1 - p_f1
                 d2 = log_f2 - p_f2
-                dk = kiss - p_kiss
-                distances.append(d1 * d1 + d2 * d2 + t["kissWeight"] * dk * dk)
+                dr = r - p_rounding
+                distances.append(d1 * d1 + d2 * d2 + t["roundingWeight"] * dr * dr)
             nearest = min(distances)
             # Relative to the nearest class, so the exponentials cannot all underflow.
             shares = [math.exp(-(d - nearest) / t["temperature"]) for d in distances]

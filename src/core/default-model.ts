@@ -4,7 +4,7 @@ import { clamp01, type LipWeights } from './rules.js';
 import type { ResolvedOptions } from './options.js';
 import { FormantSpacing, VocalTractEstimator } from './vocal-tract.js';
 import { DEFAULT_MODEL_TABLE } from './tables/default-model.js';
-import { VOWEL_TUNING, VowelEstimator, type VowelWeights } from './vowels.js';
+import { FormantTracker, VOWEL_TUNING, VowelEstimator, type VowelWeights } from './vowels.js';
 
 /**
  * The constants of the `default` model, in physical units. They were chosen by measurement on the
@@ -38,9 +38,10 @@ function nextPowerOfTwo(value: number): number {
  *   a high F1) × the gate × a voicing weight after a pause (the 0.3–0.9 kHz band within 15 dB of its running peak and
  *   within 5 dB of the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not
  *   open the jaw);
- * - kiss = the low-over-high rounding balance (rounding lowers F2 and F3) above a running reference (the
- *   median balance of the voice's vowel nuclei, which takes away spectral tilt) × the gate × a little jaw-band level
- *   × a low-F1 weight (an open vowel's high F1 is no rounding);
+ * - kiss = a rounding score over its span × the gate × a little jaw-band level × a low-F1 weight (an open vowel's
+ *   high F1 is no rounding). The score is the low-over-high rounding balance (rounding lowers F2 and F3) above a
+ *   running reference (the median balance of the voice's vowel nuclei, which takes away spectral tilt), plus how far
+ *   the frame's LPC formants F1, F2, F3 (divided by γ) lie below a neutral vowel's, in dB, F2 counted twice;
  * - lipsClosed = fricative-over-jaw balance × the fricative band's own gate × the speech gate;
  * - attack/release smoothing with time constants in seconds, applied per hop of audio time, so any
  *   frame rate gives the same motion (τ keeps the paper's meaning at 60 frames/s).
@@ -142,6 +143,8 @@ export class DefaultModel {
   private smoothKiss = 0;
   private smoothClosed = 0;
   private roundReference: number = DEFAULT_MODEL_TUNING.roundReferenceDb;
+  private readonly formants: FormantTracker;
+  private readonly kissFormantReferenceDb: Float64Array;
   private vowelStage: VowelEstimator | null = null;
 
   /**
@@ -165,6 +168,8 @@ export class DefaultModel {
     this.energies = new Float64Array(6);
     this.formantSpacing = new FormantSpacing(sampleRate / this.fftSize, this.fftSize >> 1);
     this.vocalTract = new VocalTractEstimator();
+    this.formants = new FormantTracker(sampleRate, this.fftSize);
+    this.kissFormantReferenceDb = Float64Array.from(DEFAULT_MODEL_TUNING.kissFormantReferenceHz, (hz) => 20 * Math.log10(hz));
     this.update(options, sampleRate, hopSeconds);
   }
 
@@ -186,8 +191,9 @@ export class DefaultModel {
     this.releaseRate = releaseS > 0 ? 1 - Math.exp(-hopSeconds / releaseS) : 1;
     this.attackRate = attackS > 0 ? 1 - Math.exp(-hopSeconds / attackS) : 1;
     this.autoGamma = options.vocalTract === 'auto';
+    this.formants.setHop(hopSeconds);
     if (!options.vowels) this.vowelStage = null;
-    else this.vowelStage ??= new VowelEstimator(sampleRate, this.fftSize);
+    else this.vowelStage ??= new VowelEstimator(sampleRate, this.fftSize, this.formants);
     this.vowelStage?.setRates(hopSeconds, this.attackRate, this.releaseRate);
     this.setGamma(options.vocalTract === 'auto' ? this.vocalTract.gamma : options.vocalTract);
   }
@@ -205,8 +211,8 @@ export class DefaultModel {
     });
     this.bands[12] = bin(t.speechBand[0]);
     this.bands[13] = bin(t.speechBand[1]);
-    let top = this.autoGamma ? this.formantSpacing.topBin + 1 : 0;
-    if (this.vowelStage) top = Math.max(top, this.vowelStage.topBin + 1);
+    let top = this.formants.topBin + 1;
+    if (this.autoGamma) top = Math.max(top, this.formantSpacing.topBin + 1);
     for (const edge of this.bands) top = Math.max(top, edge);
     this.activeBins = this.withSpectrum ? last : Math.min(last, top);
   }
@@ -223,6 +229,7 @@ export class DefaultModel {
     this.sawDigitalSilence = false;
     this.voicedOnset = false;
     this.smoothOpen = this.smoothKiss = this.smoothClosed = 0;
+    this.formants.reset();
     this.vowelStage?.reset();
   }
 
@@ -315,12 +322,25 @@ export class DefaultModel {
     // balance is a level ratio, so it needs no calibration of the level; the voice's (and microphone's)
     // spectral tilt shifts it for every vowel alike, which the running reference takes away.
     const rounding = lowDb - highDb;
+    // Rounding (and protrusion: a longer tube) also lowers the formants themselves. The frame's LPC formants,
+    // divided by γ, add how far each is below a neutral vowel's, in dB, weighted (F2 most): the band balance alone
+    // reads an /ɑ/ (F1 and F2 both low-band) and a schwa as half rounded. A frame whose formants could not be read
+    // adds nothing (the last frame's may belong to another vowel).
+    let formantLowering = 0;
+    if (this.formants.measure(power, gate)) {
+      const f = this.formants.formants;
+      const weights = t.kissFormantWeights;
+      for (let n = 0; n < 3; n++) {
+        const levelDb = 20 * Math.log10((f[n] as number) / this.gamma);
+        formantLowering += (weights[n] as number) * ((this.kissFormantReferenceDb[n] as number) - levelDb);
+      }
+    }
     const voicedVowel = t.kissLevelGain > 0 ? clamp01(openLevel * t.kissLevelGain) : 1;
     // An open back vowel (/ɑ/ of "hot") has its F1 and F2 in the low band too, so it balances like a rounded one;
     // its high F1 tells it apart (rounded vowels are close or mid: /u ʊ o ɔ/), so kiss fades as the F1 balance rises.
     const lowF1 = 1 - clamp01((f1Balance - t.kissF1StartDb) / t.kissF1SpanDb);
-    const kissTarget =
-      clamp01((rounding - this.roundReference - t.roundStartDb) / t.roundSpanDb) * gate * voicedVowel * lowF1;
+    const roundingScore = rounding - this.roundReference + formantLowering;
+    const kissTarget = clamp01((roundingScore - t.roundStartDb) / t.roundSpanDb) * gate * voicedVowel * lowF1;
     const vowelNucleus = gate >= t.vowelGate && openLevel >= t.vowelLevel;
     // The reference walks towards the median balance of the voice's vowel nuclei (most of them unrounded).
     if (vowelNucleus) this.roundReference += (rounding > this.roundReference ? 1 : -1) * t.roundAdaptDbPerS * dt;
@@ -354,7 +374,13 @@ export class DefaultModel {
     out.kiss = clamp01(this.smoothKiss);
     out.lipsClosed = clamp01(this.smoothClosed);
     // The vowels split the voiced level, which saturates early: a close /i u/ is as much a vowel as an /a/.
-    this.vowelStage?.analyse(power, this.gamma, out.kiss, clamp01(openLevel * VOWEL_TUNING.levelGain) * gate, gate);
+    this.vowelStage?.analyse(
+      power,
+      this.gamma,
+      (roundingScore - t.roundStartDb) / t.roundSpanDb,
+      clamp01(openLevel * VOWEL_TUNING.levelGain) * gate,
+      gate,
+    );
 
     const e = this.energies;
     e[0] = hasSignal ? speechDb - this.speechFloor : 0;

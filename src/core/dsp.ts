@@ -15,7 +15,14 @@ export { PAPER_BAND_EDGES_HZ, bandBins, applySensitivity, bandEnergies } from '.
 export { paperRules, clamp01 } from './rules.js';
 export { PaperModel, paperBandBins } from './paper-model.js';
 export { DefaultModel, DEFAULT_MODEL_TUNING, readDefaultFeatures } from './default-model.js';
-export { VowelEstimator, PaperVowels, VOWEL_TUNING, PAPER_VOWEL_WINDOW_S, silentVowels } from './vowels.js';
+export {
+  FormantTracker,
+  VowelEstimator,
+  PaperVowels,
+  VOWEL_TUNING,
+  PAPER_VOWEL_WINDOW_S,
+  silentVowels,
+} from './vowels.js';
 export {
   FormantSpacing,
   VocalTractEstimator,

@@ -38,23 +38,16 @@ export function silentVowels(): VowelWeights {
 
 const PROTOTYPES = VOWEL_NAMES.map((name) => {
   const p = VOWEL_TUNING.prototypes[name];
-  return { logF1: Math.log(p.f1Hz), logF2: Math.log(p.f2Hz), kiss: p.kiss };
+  return { logF1: Math.log(p.f1Hz), logF2: Math.log(p.f2Hz), rounding: p.rounding };
 });
 
 /**
- * The vowel stage: a causal estimate of vowel quality per frame, a nearest-prototype rule in the plane of the
- * first two formants divided by the vocal-tract factor γ (so one set of five points serves men, women and
- * children), with the kiss weight as a third coordinate (it tells a fronted English /u/ from /e/).
- *
- * Per frame: on a speech frame (gate ≥ `measureGate`) the formants F1, F2 come from the LPC envelope
- * ({@link FormantSpacing}); each class gets exp(−d²/T) with d² = (ln F1/γF1ₚ)² + (ln F2/γF2ₚ)² + w·(kiss − kissₚ)²,
- * normalised over the five (the mix); the mix follows with the vowel attack/release, and other frames keep it.
- * The weights are the mix times the voiced level, which follows its target with the model's attack/release, so
- * silence and closed lips give all five 0. No calibration, no training: the five points are data.
+ * The formants of the speech frames, read from each frame's power spectrum by an LPC envelope
+ * ({@link FormantSpacing}), with the reader chosen for the voice's band: the full 0–5 kHz reader on wideband audio,
+ * a lower-order reader of 0 … `bandLimitHz` below 10 kHz and for telephone-band audio played at a wideband rate
+ * (found by the running band ratio). The default model's kiss and the vowel stage share one tracker per frame.
  */
-export class VowelEstimator {
-  /** The weights of the last frame (updated in place). */
-  readonly weights: VowelWeights = silentVowels();
+export class FormantTracker {
   /** Highest spectrum bin the formant reading needs. */
   readonly topBin: number;
   private readonly wide: FormantSpacing;
@@ -63,17 +56,11 @@ export class VowelEstimator {
   private readonly bandLimitBin: number;
   private bandRatioDb = 0;
   private bandRate = 1;
-  private readonly mix = new Float64Array(VOWEL_NAMES.length);
-  private readonly target = new Float64Array(VOWEL_NAMES.length);
-  private level = 0;
-  private mixAttack = 1;
-  private mixRelease = 1;
-  private levelAttack = 1;
-  private levelRelease = 1;
+  private freshFrame = false;
 
   /**
    * @param sampleRate - Sample rate in Hz.
-   * @param fftSize - Transform length of the power spectra passed to {@link VowelEstimator.analyse}.
+   * @param fftSize - Transform length of the power spectra passed to {@link FormantTracker.measure}.
    */
   constructor(sampleRate: number, fftSize: number) {
     const t = VOWEL_TUNING;
@@ -104,6 +91,113 @@ export class VowelEstimator {
   }
 
   /**
+   * F1, F2, F3 in Hz of the last frame that gave three formants, from the reader in use (all 0 before any).
+   * The array is the reader's own: read it, don't keep it.
+   */
+  get formants(): Float64Array {
+    return this.bandLimited ? (this.narrow as FormantSpacing).formants : this.wide.formants;
+  }
+
+  /** Whether the last {@link FormantTracker.measure} read this frame's formants. */
+  get fresh(): boolean {
+    return this.freshFrame;
+  }
+
+  /**
+   * Sets the hop (the band ratio's time step).
+   *
+   * @param hopSeconds - Hop between frames in s.
+   */
+  setHop(hopSeconds: number): void {
+    this.bandRate = 1 - Math.exp(-hopSeconds / VOWEL_TUNING.bandRatioSeconds);
+  }
+
+  /** Forgets the band ratio (the formants of the last frame stay until the next speech frame replaces them). */
+  reset(): void {
+    this.bandRatioDb = 0;
+    this.freshFrame = false;
+  }
+
+  /**
+   * Reads one frame's formants when it is speech.
+   *
+   * @param power - Power spectrum of the frame (any scale), bins 0 … {@link FormantTracker.topBin} at least.
+   * @param voicing - How surely the frame is speech (0–1: the default model's speech gate, the paper's level);
+   *   formants are read when it is at least `measureGate`.
+   * @returns Whether this frame gave formants ({@link FormantTracker.fresh}).
+   */
+  measure(power: ArrayLike<number>, voicing: number): boolean {
+    this.freshFrame = false;
+    if (voicing < VOWEL_TUNING.measureGate) return false;
+    if (this.narrow) {
+      // The running level of bandLimitHz … 5 kHz against 0 … bandLimitHz on speech frames, in dB.
+      let low = 0;
+      let high = 0;
+      for (let k = 1; k < this.bandLimitBin; k++) low += power[k] as number;
+      for (let k = this.bandLimitBin; k <= this.bandTopBin; k++) high += power[k] as number;
+      const ratio = 10 * Math.log10((high + 1e-30) / (low + 1e-30));
+      this.bandRatioDb += (ratio - this.bandRatioDb) * this.bandRate;
+    }
+    const reader = this.bandLimited ? (this.narrow as FormantSpacing) : this.wide;
+    this.freshFrame = Number.isFinite(reader.measure(power));
+    return this.freshFrame;
+  }
+}
+
+/**
+ * The vowel stage: a causal estimate of vowel quality per frame, a nearest-prototype rule in the plane of the
+ * first two formants divided by the vocal-tract factor γ (so one set of five points serves men, women and
+ * children), with the frame's rounding as a third coordinate (it tells a fronted English /u/ from /e/ and /i/, and
+ * an /o/ from an /ɑ/).
+ *
+ * Per frame: on a speech frame (gate ≥ `measureGate`) the formants F1, F2 come from the LPC envelope
+ * ({@link FormantTracker}); each class gets exp(−d²/T) with d² = (ln F1/γF1ₚ)² + (ln F2/γF2ₚ)² + w·(r − rₚ)²
+ * (r the rounding, clamped to `roundingRange`),
+ * normalised over the five (the mix); the mix follows with the vowel attack/release, and other frames keep it.
+ * The weights are the mix times the voiced level, which follows its target with the model's attack/release, so
+ * silence and closed lips give all five 0. No calibration, no training: the five points are data.
+ */
+export class VowelEstimator {
+  /** The weights of the last frame (updated in place). */
+  readonly weights: VowelWeights = silentVowels();
+  /** The formant reader: the estimator's own, or one it shares with its owner (who then measures each frame first). */
+  readonly tracker: FormantTracker;
+  private readonly ownsTracker: boolean;
+  private readonly mix = new Float64Array(VOWEL_NAMES.length);
+  private readonly target = new Float64Array(VOWEL_NAMES.length);
+  private level = 0;
+  private mixAttack = 1;
+  private mixRelease = 1;
+  private levelAttack = 1;
+  private levelRelease = 1;
+
+  /**
+   * @param sampleRate - Sample rate in Hz.
+   * @param fftSize - Transform length of the power spectra passed to {@link VowelEstimator.analyse}.
+   * @param tracker - A formant tracker the caller measures every frame before {@link VowelEstimator.analyse}
+   *   (the default model shares its own); default a new one, measured by `analyse`.
+   */
+  constructor(sampleRate: number, fftSize: number, tracker?: FormantTracker) {
+    this.ownsTracker = !tracker;
+    this.tracker = tracker ?? new FormantTracker(sampleRate, fftSize);
+  }
+
+  /** Highest spectrum bin the formant reading needs. */
+  get topBin(): number {
+    return this.tracker.topBin;
+  }
+
+  /** The tracker's running band ratio in dB ({@link FormantTracker.bandRatio}). */
+  get bandRatio(): number {
+    return this.tracker.bandRatio;
+  }
+
+  /** Whether the voice is read as band-limited ({@link FormantTracker.bandLimited}). */
+  get bandLimited(): boolean {
+    return this.tracker.bandLimited;
+  }
+
+  /**
    * Sets the time steps: the vowel mix's own attack/release (from the table) per hop, and the voiced level's.
    *
    * @param hopSeconds - Hop between frames in s.
@@ -111,7 +205,7 @@ export class VowelEstimator {
    * @param levelRelease - The same towards a lower target.
    */
   setRates(hopSeconds: number, levelAttack: number, levelRelease: number): void {
-    this.bandRate = 1 - Math.exp(-hopSeconds / VOWEL_TUNING.bandRatioSeconds);
+    if (this.ownsTracker) this.tracker.setHop(hopSeconds);
     this.mixAttack = 1 - Math.exp(-hopSeconds / (VOWEL_TUNING.attackMs / 1000));
     this.mixRelease = 1 - Math.exp(-hopSeconds / (VOWEL_TUNING.releaseMs / 1000));
     this.levelAttack = levelAttack;
@@ -122,7 +216,7 @@ export class VowelEstimator {
   reset(): void {
     this.mix.fill(0);
     this.level = 0;
-    this.bandRatioDb = 0;
+    if (this.ownsTracker) this.tracker.reset();
     this.write();
   }
 
@@ -131,36 +225,30 @@ export class VowelEstimator {
    *
    * @param power - Power spectrum of the frame (any scale), bins 0 … {@link VowelEstimator.topBin} at least.
    * @param gamma - The vocal-tract factor γ in use.
-   * @param kiss - The frame's kiss weight (0–1).
+   * @param rounding - The frame's rounding in kiss units: 0 where kiss starts, 1 where it is full, below 0 for a spread
+   *   vowel (the default model's rounding score over its span, unclamped; under the paper model its kiss weight).
    * @param levelTarget - The voiced level this frame calls for (0–1).
    * @param voicing - How surely the frame is speech (0–1: the default model's speech gate, the paper's level);
-   *   formants are read when it is at least `measureGate`.
+   *   formants are read when it is at least `measureGate` (by the estimator's own tracker; a shared tracker has
+   *   been measured by its owner, and this is not used).
    */
-  analyse(power: ArrayLike<number>, gamma: number, kiss: number, levelTarget: number, voicing: number): void {
+  analyse(power: ArrayLike<number>, gamma: number, rounding: number, levelTarget: number, voicing: number): void {
     const t = VOWEL_TUNING;
-    const speech = voicing >= t.measureGate;
-    if (speech && this.narrow) {
-      // The running level of bandLimitHz … 5 kHz against 0 … bandLimitHz on speech frames, in dB.
-      let low = 0;
-      let high = 0;
-      for (let k = 1; k < this.bandLimitBin; k++) low += power[k] as number;
-      for (let k = this.bandLimitBin; k <= this.bandTopBin; k++) high += power[k] as number;
-      const ratio = 10 * Math.log10((high + 1e-30) / (low + 1e-30));
-      this.bandRatioDb += (ratio - this.bandRatioDb) * this.bandRate;
-    }
-    const reader = this.bandLimited ? (this.narrow as FormantSpacing) : this.wide;
-    if (speech && Number.isFinite(reader.measure(power))) {
-      const f = reader.formants;
+    const fresh = this.ownsTracker ? this.tracker.measure(power, voicing) : this.tracker.fresh;
+    if (fresh) {
+      const f = this.tracker.formants;
       const logF1 = Math.log((f[0] as number) / gamma);
       const logF2 = Math.log((f[1] as number) / gamma);
+      const [lowest, highest] = t.roundingRange;
+      const r = Math.min(highest, Math.max(lowest, rounding));
       const target = this.target;
       let nearest = Infinity;
       for (let c = 0; c < PROTOTYPES.length; c++) {
         const p = PROTOTYPES[c] as (typeof PROTOTYPES)[number];
         const d1 = logF1 - p.logF1;
         const d2 = logF2 - p.logF2;
-        const dk = kiss - p.kiss;
-        target[c] = d1 * d1 + d2 * d2 + t.kissWeight * dk * dk;
+        const dr = r - p.rounding;
+        target[c] = d1 * d1 + d2 * d2 + t.roundingWeight * dr * dr;
         if ((target[c] as number) < nearest) nearest = target[c] as number;
       }
       // Relative to the nearest class, so the exponentials cannot all underflow.

@@ -217,14 +217,11 @@ describe('automatic γ in the default model', () => {
     const run = (intervalMs: number) => {
       const saved = tuning['gammaSettledIntervalMs'] as number;
       tuning['gammaSettledIntervalMs'] = intervalMs;
-      const measure = vi.spyOn(FormantSpacing.prototype, 'measure');
+      // Each γ measurement hands one frame's spacing to the estimator (the kiss and the vowels read formants on
+      // every speech frame with a reader of their own, which this does not count).
+      const measure = vi.spyOn(VocalTractEstimator.prototype, 'addSpacing');
       try {
-        // The vowel stage reads formants on every speech frame with its own reader: off here, to count γ's alone.
-        const frames = analyzeBuffer(long, speech.sampleRate, {
-          preset: 'default',
-          includeEnergies: true,
-          vowels: false,
-        });
+        const frames = analyzeBuffer(long, speech.sampleRate, { preset: 'default', includeEnergies: true });
         return { calls: measure.mock.calls.length, gamma: frames[frames.length - 1]?.energies?.[5] as number };
       } finally {
         measure.mockRestore();

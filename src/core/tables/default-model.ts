@@ -63,8 +63,23 @@ export const DEFAULT_MODEL_TABLE = {
   roundAdaptDbPerS: 10,
   /** Rounding balance above the reference where kiss starts, in dB. */
   roundStartDb: 0,
-  /** Span of the rounding balance from kiss 0 to kiss 1, in dB. */
-  roundSpanDb: 12,
+  /**
+   * Span of the rounding score (the balance above the reference plus the formant lowering) from kiss 0 to
+   * kiss 1, in dB.
+   */
+  roundSpanDb: 20,
+  /**
+   * A neutral vowel's F1, F2, F3 in Hz at γ = 1 (about a man's schwa): the kiss's rounding score adds how
+   * far the frame's LPC formants, divided by γ, are below these, in dB (above them subtracts). Rounding and protrusion
+   * lengthen the tube and lower every formant; an /i/ or /æ/ raises F2 and reads as spread.
+   */
+  kissFormantReferenceHz: [500, 1500, 2700],
+  /**
+   * Weights of the F1, F2 and F3 lowering in the rounding score (F2 moves most with rounding; F1 keeps the
+   * open /ɑ/, whose F2 is low, from reading as rounded; F3 is the r-colouring of /ɝ/). Measured on both development
+   * corpora: 0.5–2 for F1, 2–3 for F2, 0.5–1.5 for F3 score within 0.005 of each other.
+   */
+  kissFormantWeights: [1, 2, 1],
   /**
    * F1 balance (`f1HighBand` over `f1LowBand`) where kiss starts fading, in dB. An open back vowel (/ɑ/) has its F1
    * and F2 in the low rounding band and balances like a rounded vowel; its high F1 tells it apart.

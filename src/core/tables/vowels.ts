@@ -4,23 +4,29 @@
 export const VOWELS_TABLE = {
   /**
    * Each vowel class as a point: its first two formants in Hz for the reference vocal tract (γ = 1, about a man's),
-   * and the kiss weight it comes with (0 spread, 1 fully rounded). A frame's formants are divided by γ before they are
-   * compared, so one set serves every voice. Order a i u e o (VRM aa ih ou ee oh). The values are round numbers near the
-   * medians measured on the development corpora (synthetic and recorded, English and Spanish); /u/ sits at 1400 Hz
-   * because English /u/ is fronted (Spanish /u/, lower, is still nearer to it than to /o/ once the kiss is counted).
+   * and the rounding it comes with (kiss units: 0 where kiss starts, 1 full; spread vowels below 0). A frame's formants are
+   * divided by γ before they are compared, so one set serves every voice. Order a i u e o (VRM aa ih ou ee oh). The values
+   * are round numbers near the medians of the scored vowel segments of the development corpora (synthetic and recorded,
+   * English and Spanish, the default model's own rounding); /u/ sits at 1400 Hz because English /u/ is fronted (Spanish
+   * /u/, lower, is still nearer to it than to /o/ once the rounding is counted).
    */
   prototypes: {
-    a: { f1Hz: 750, f2Hz: 1400, kiss: 0 },
-    i: { f1Hz: 350, f2Hz: 2050, kiss: 0 },
-    u: { f1Hz: 380, f2Hz: 1400, kiss: 0.6 },
-    e: { f1Hz: 550, f2Hz: 1950, kiss: 0 },
-    o: { f1Hz: 580, f2Hz: 1150, kiss: 0.8 },
+    a: { f1Hz: 750, f2Hz: 1400, rounding: -0.1 },
+    i: { f1Hz: 370, f2Hz: 2300, rounding: -0.4 },
+    u: { f1Hz: 380, f2Hz: 1400, rounding: 0.8 },
+    e: { f1Hz: 560, f2Hz: 2050, rounding: -0.45 },
+    o: { f1Hz: 560, f2Hz: 1150, rounding: 0.65 },
   },
   /**
-   * Weight of the kiss difference against the formant distance: d² = (ln F1/F1ₚ)² + (ln F2/F2ₚ)² + w·(kiss − kissₚ)².
-   * (A kiss 0.6 away weighs like a formant 26 % away; 0.1 and 0.25 measured worse.)
+   * Weight of the rounding difference against the formant distance: d² = (ln F1/F1ₚ)² + (ln F2/F2ₚ)² + w·(r − rₚ)².
+   * (A rounding 1 away weighs like a formant 56 % away; 0.1 and 0.3 measured within 0.01 balanced accuracy.)
    */
-  kissWeight: 0.15,
+  roundingWeight: 0.2,
+  /**
+   * The frame's rounding is clamped to this range before it is compared (kiss units), so one far-off frame (a
+   * formant misread) cannot outweigh the formant distance.
+   */
+  roundingRange: [-1, 2],
   /**
    * Softness of the choice: each class gets exp(−d²/T), normalised over the five, so a frame halfway between two
    * prototypes blends them and a clear vowel gives one weight near 1. In units of d² (0.02 and 0.1 measured about the same).
