@@ -236,7 +236,12 @@ class DefaultModel:
                 self.voice_peak = _js_max(low_db, self.voice_peak - t["peakDecayDbPerS"] * dt * gate)
             self.last_gate = gate
 
-            jaw_weight = t["f1Floor"] + (1 - t["f1Floor"]) * _clamp01((f1_balance - t["f1StartDb"]) / t["f1SpanDb"])
+            # The mean of two balances that tell an open vowel: a high F1 and most of the voice in the jaw band.
+            f1_weight = t["f1Floor"] + (1 - t["f1Floor"]) * _clamp01((f1_balance - t["f1StartDb"]) / t["f1SpanDb"])
+            band_weight = t["f1Floor"] + (1 - t["f1Floor"]) * _clamp01(
+                (open_db - speech_db - t["jawBalanceStartDb"]) / t["jawBalanceSpanDb"]
+            )
+            jaw_weight = (f1_weight + band_weight) / 2
             open_level = _clamp01((open_db - self.open_peak + t["openRangeDb"]) / t["openRangeDb"])
             # A voiceless onset (a word-initial /s/, a breath) has its noise in the jaw band but little at 0.3-0.9 kHz:
             # after a pause the mouth waits for that band to be near its running peak and a fair share of the speech

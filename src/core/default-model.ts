@@ -34,10 +34,10 @@ function nextPowerOfTwo(value: number): number {
  * - a noise floor that falls at once and rises slowly, and a running speech peak that rises at once and
  *   decays slowly, so any input level maps to the same mouth range (δ becomes a trim);
  * - a soft speech gate: open when the speech band is well above its floor and within 35 dB of the peak;
- * - mouthOpen = jaw-band level within 30 dB of its running peak × a first-formant weight (open vowels have
- *   a high F1) × the gate × a voicing weight after a pause (the 0.3–0.9 kHz band within 15 dB of its running peak and
- *   within 5 dB of the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not
- *   open the jaw);
+ * - mouthOpen = jaw-band level within 30 dB of its running peak × a jaw weight (open vowels have a high F1 and
+ *   most of their energy in the jaw band: the mean of the F1 balance and the jaw-over-speech-band balance) × the
+ *   gate × a voicing weight after a pause (the 0.3–0.9 kHz band within 15 dB of its running peak and within 5 dB
+ *   of the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not open the jaw);
  * - kiss = the low-over-high rounding balance (rounding lowers F2 and F3) above a running reference (the
  *   median balance of the voice's vowel nuclei, which takes away spectral tilt) × the gate × a little jaw-band level
  *   × a low-F1 weight (an open vowel's high F1 is no rounding);
@@ -296,7 +296,12 @@ export class DefaultModel {
     }
     this.lastGate = gate;
 
-    const jawWeight = t.f1Floor + (1 - t.f1Floor) * clamp01((f1Balance - t.f1StartDb) / t.f1SpanDb);
+    // Two balances tell an open vowel: a high F1 (the F1 balance) and most of the voice in the jaw band (the jaw
+    // balance). Each alone is tilted by the microphone and the voice; their mean errs less.
+    const f1Weight = t.f1Floor + (1 - t.f1Floor) * clamp01((f1Balance - t.f1StartDb) / t.f1SpanDb);
+    const bandWeight =
+      t.f1Floor + (1 - t.f1Floor) * clamp01((openDb - speechDb - t.jawBalanceStartDb) / t.jawBalanceSpanDb);
+    const jawWeight = (f1Weight + bandWeight) / 2;
     const openLevel = clamp01((openDb - this.openPeak + t.openRangeDb) / t.openRangeDb);
     // A voiceless onset (the /s/ of "saved", a breath) has its noise in the jaw band but little at 0.3–0.9 kHz
     // (voicing and F1): after a pause the mouth waits for that band to be both near its running peak and a fair

@@ -24,8 +24,20 @@ export const DEFAULT_MODEL_TABLE = {
   f1StartDb: -10,
   /** Span of the F1 balance from jaw weight `f1Floor` to 1, in dB. */
   f1SpanDb: 25,
-  /** Jaw weight at or below `f1StartDb` (a nasal murmur); a close vowel (about −5 dB) gets 0.36. */
+  /**
+   * Floor of both jaw-weight ramps (the F1 balance at or below `f1StartDb`, a nasal murmur; the jaw balance at or
+   * below `jawBalanceStartDb`); 1 switches the jaw weight off.
+   */
   f1Floor: 0.2,
+  /**
+   * The jaw weight is the mean of two ramps from `f1Floor` to 1: the F1 balance above and the jaw balance, the
+   * jaw band (`openBand`) over the speech band (`speechBand`), from this level in dB. An open vowel puts most of its energy
+   * in the jaw band (median −1 … −6 dB per voice), a close vowel, /ɝ/ or a nasal puts it below, near F1 (−10 … −20 dB).
+   * The two err apart (a dark microphone tilts the F1 balance more), so their mean varies less among the open vowels.
+   */
+  jawBalanceStartDb: -10,
+  /** Span of the jaw balance from weight `f1Floor` to 1, in dB. */
+  jawBalanceSpanDb: 15,
   /** Voicing band used for the speech gate and level, in Hz. */
   speechBand: [250, 4000],
   /** How fast the noise floor may rise during speech, in dB/s (it falls at once). */
