@@ -73,3 +73,48 @@ def test_switching_vowels_off_and_on_while_running():
     assert engine.push(samples[4000:6000]).vowels is None
     engine.set_options(vowels=True)
     assert engine.push(samples[6000:8000]).vowels is not None
+
+
+def test_the_formant_tracker_reads_speech_frames_only_and_the_default_model_shares_it(monkeypatch):
+    from lipsync_live.vocal_tract import FormantSpacing
+    from lipsync_live.vowels import VOWEL_TUNING, FormantTracker
+
+    samples, rate = speech_samples()
+    size = 512
+    length = round(0.016 * rate)
+    window = 0.5 - 0.5 * np.cos(2 * np.pi * (np.arange(length) + 0.5) / length)
+    tracker = FormantTracker(rate, size)
+    tracker.set_hop(0.01)
+    assert list(tracker.formants) == [0.0, 0.0, 0.0]
+    read = 0
+    for end in range(length, len(samples), round(0.01 * rate)):
+        spectrum = np.fft.rfft(samples[end - length : end] * window, n=size)[: size >> 1]
+        power = (spectrum.real**2 + spectrum.imag**2) * (4 / (length * length))
+        kept = list(tracker.formants)
+        # Below measureGate nothing is read and the last formants stay.
+        assert tracker.measure(power, VOWEL_TUNING["measureGate"] - 0.01) is False
+        assert list(tracker.formants) == kept and tracker.fresh is False
+        if tracker.measure(power, 1.0):
+            read += 1
+            f1, f2, f3 = tracker.formants
+            assert 0 < f1 < f2 < f3 < 5000
+    assert read > 20
+
+    calls = []
+    original = FormantSpacing.measure
+
+    def counted(self, power):
+        calls.append(1)
+        return original(self, power)
+
+    monkeypatch.setattr(FormantSpacing, "measure", counted)
+
+    def count(vowels):
+        calls.clear()
+        # gamma fixed: its own estimator reads formants too, and is not what is counted here.
+        analyze_buffer(samples, rate, preset="default", vocal_tract=1, vowels=vowels, causal=True)
+        return len(calls)
+
+    with_vowels = count(True)
+    assert with_vowels > 50
+    assert count(False) == with_vowels

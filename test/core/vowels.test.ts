@@ -1,5 +1,5 @@
 import { readFileSync } from 'node:fs';
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
 import {
   analyzeBuffer,
   copyFrame,
@@ -9,7 +9,7 @@ import {
   type LipSyncFrame,
   type VowelName,
 } from '../../src/core/index.js';
-import { RealFft, VOWEL_TUNING, VowelEstimator } from '../../src/core/dsp.js';
+import { FormantSpacing, FormantTracker, RealFft, VOWEL_TUNING, VowelEstimator } from '../../src/core/dsp.js';
 import { readWav } from '../helpers/wav.js';
 
 /** Peterson & Barney's (1952) mean formants of men, in Hz: father, beat, boot, bet, bought. */
@@ -233,5 +233,62 @@ describe('band-limited voices at wideband rates', () => {
     const wideband = readInput('child-vowels');
     expect(wideband.bandRatio).toBeGreaterThan(VOWEL_TUNING.bandLimitedBelowDb);
     expect(wideband.bandLimited).toBe(false);
+  });
+});
+
+describe('the formant tracker', () => {
+  const rate = 16000;
+  const size = 512;
+  const length = Math.round(0.016 * rate);
+  /** Power spectra of 16 ms Hann windows every 10 ms of `samples`. */
+  function spectra(samples: Float32Array): Float64Array[] {
+    const fft = new RealFft(size);
+    const block = new Float64Array(size);
+    const out: Float64Array[] = [];
+    for (let end = length; end <= samples.length; end += 160) {
+      for (let n = 0; n < length; n++) {
+        block[n] = (samples[end - length + n] as number) * (0.5 - 0.5 * Math.cos((2 * Math.PI * (n + 0.5)) / length));
+      }
+      const power = new Float64Array(size >> 1);
+      fft.power(block, power, size >> 1, 4 / (length * length));
+      out.push(power);
+    }
+    return out;
+  }
+
+  it('reads F1 F2 F3 of a speech frame, marks it fresh, and keeps them (not fresh) on frames below measureGate', () => {
+    const { samples } = vowels(rate, ['a'], 1, 120, 0.3, 0.05);
+    const frames = spectra(samples);
+    const tracker = new FormantTracker(rate, size);
+    tracker.setHop(0.01);
+    expect([...tracker.formants]).toEqual([0, 0, 0]);
+    expect(tracker.measure(frames[20] as Float64Array, 1)).toBe(true);
+    expect(tracker.fresh).toBe(true);
+    const [f1, f2, f3] = tracker.formants as unknown as [number, number, number];
+    // Peterson & Barney's /ɑ/: 730, 1090, 2440 Hz (the LPC envelope of a 120 Hz voice reads them within 15 %).
+    expect(Math.abs(f1 / 730 - 1)).toBeLessThan(0.15);
+    expect(Math.abs(f2 / 1090 - 1)).toBeLessThan(0.15);
+    expect(Math.abs(f3 / 2440 - 1)).toBeLessThan(0.15);
+    const kept = [...tracker.formants];
+    expect(tracker.measure(frames[21] as Float64Array, VOWEL_TUNING.measureGate - 0.01)).toBe(false);
+    expect(tracker.fresh).toBe(false);
+    expect([...tracker.formants]).toEqual(kept);
+  });
+
+  it('is read once per frame by the default model, for its kiss and its vowel stage alike', () => {
+    const { samples } = vowels(rate, ['a', 'u', 'i'], 1, 120);
+    const count = (vowelsOn: boolean) => {
+      const measure = vi.spyOn(FormantSpacing.prototype, 'measure');
+      try {
+        // γ fixed: its own estimator reads formants too, and is not what is counted here.
+        analyzeBuffer(samples, rate, { preset: 'default', vocalTract: 1, vowels: vowelsOn });
+        return measure.mock.calls.length;
+      } finally {
+        measure.mockRestore();
+      }
+    };
+    const withVowels = count(true);
+    expect(withVowels).toBeGreaterThan(50);
+    expect(count(false)).toBe(withVowels);
   });
 });
