@@ -31,6 +31,10 @@ const ABLATIONS: readonly {
     overrides: { voicedLevelStartDb: -200, voicedBalanceStartDb: -200 },
   },
   { name: 'kiss without the low-F1 weight', overrides: { kissF1StartDb: 200 } },
+  {
+    name: 'kiss without the formant lowering (band balance alone, over 12 dB)',
+    overrides: { kissFormantWeights: [0, 0, 0], roundSpanDb: 12 },
+  },
   { name: 'kiss without the jaw-band level factor', overrides: { kissLevelGain: 0 } },
   { name: 'kiss without the running rounding reference (fixed at 20 dB)', overrides: { roundAdaptDbPerS: 0 } },
   { name: '32 ms window instead of 16 ms', overrides: { windowMs: 32 } },
