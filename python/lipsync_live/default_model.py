@@ -94,8 +94,9 @@ class DefaultModel:
         #: The formants of the speech frames (the kiss's rounding score and the vowel stage read them).
         self.formants = FormantTracker(sample_rate, self.fft_size)
         self._kiss_formant_reference_db = [20 * math.log10(hz) for hz in tuning["kissFormantReferenceHz"]]
-        #: The vowel stage, or None when the option ``vowels`` is off.
-        self.vowel_stage = None
+        #: The vowel stage: its mix feeds the jaw weight whatever the option; the option only decides the output.
+        self.vowel_stage = VowelEstimator(sample_rate, self.fft_size, self.formants)
+        self.vowels_out = False
         self.update(options, sample_rate, hop_seconds)
 
     def update(self, options: ResolvedOptions, sample_rate: float, hop_seconds: float) -> None:
@@ -112,12 +113,8 @@ class DefaultModel:
         self.attack_rate = 1 - math.exp(-hop_seconds / attack_s) if attack_s > 0 else 1
         self.auto_gamma = options.vocal_tract == "auto"
         self.formants.set_hop(hop_seconds)
-        if not options.vowels:
-            self.vowel_stage = None
-        elif self.vowel_stage is None:
-            self.vowel_stage = VowelEstimator(self.sample_rate, self.fft_size, self.formants)
-        if self.vowel_stage is not None:
-            self.vowel_stage.set_rates(hop_seconds, self.attack_rate, self.release_rate)
+        self.vowels_out = bool(options.vowels)
+        self.vowel_stage.set_rates(hop_seconds, self.attack_rate, self.release_rate)
         self._set_gamma(self.vocal_tract.gamma if self.auto_gamma else options.vocal_tract)
 
     def _set_gamma(self, gamma: float) -> None:
@@ -151,8 +148,7 @@ class DefaultModel:
         self.voiced_onset = False
         self.smooth_open = self.smooth_kiss = self.smooth_closed = 0.0
         self.formants.reset()
-        if self.vowel_stage is not None:
-            self.vowel_stage.reset()
+        self.vowel_stage.reset()
 
     def power_spectra(self, blocks: np.ndarray) -> np.ndarray:
         """(frames, fft_size / 2) power spectra |2X[k]/L|^2 of (frames, history_length) blocks, the spectrum
@@ -192,7 +188,7 @@ class DefaultModel:
         count = power.shape[0]
         weights = np.empty((count, 3))
         energies = np.empty((count, 6))
-        vowels = np.empty((count, 5)) if self.vowel_stage is not None else None
+        vowels = np.empty((count, 5)) if self.vowels_out else None
         level_gain = VOWEL_TUNING["levelGain"]
         dt = self.hop_seconds
         powers: list = []
@@ -232,27 +228,7 @@ class DefaultModel:
                 self.voice_peak = js_max(low_db, self.voice_peak - t["peakDecayDbPerS"] * dt * gate)
             self.last_gate = gate
 
-            # The mean of two balances that tell an open vowel: a high F1 and most of the voice in the jaw band.
-            f1_weight = t["f1Floor"] + (1 - t["f1Floor"]) * _clamp01((f1_balance - t["f1StartDb"]) / t["f1SpanDb"])
-            band_weight = t["f1Floor"] + (1 - t["f1Floor"]) * _clamp01(
-                (open_db - speech_db - t["jawBalanceStartDb"]) / t["jawBalanceSpanDb"]
-            )
-            jaw_weight = (f1_weight + band_weight) / 2
             open_level = _clamp01((open_db - self.open_peak + t["openRangeDb"]) / t["openRangeDb"])
-            # A voiceless onset (a word-initial /s/, a breath) has its noise in the jaw band but little at 0.3-0.9 kHz:
-            # after a pause the mouth waits for that band to be near its running peak and a fair share of the speech
-            # band; once it was, voiceless consonants inside words keep their jaw until the gate closes again.
-            if gate < t["voicedOnsetGate"]:
-                self.voiced_onset = False
-            voiced_level = js_min(
-                _clamp01((low_db - self.voice_peak - t["voicedLevelStartDb"]) / t["voicedLevelSpanDb"]),
-                _clamp01((low_db - speech_db - t["voicedBalanceStartDb"]) / t["voicedBalanceSpanDb"]),
-            )
-            if voiced_level >= 1:
-                self.voiced_onset = True
-            voiced = 1 if self.voiced_onset else voiced_level
-            open_target = open_level * gate * jaw_weight * voiced
-
             # Rounding lowers F2 and F3: energy leaves 2.4-3 kHz while the F1 region keeps it. The voice's (and the
             # microphone's) spectral tilt shifts the balance of every vowel alike: the running reference takes it away.
             rounding = low_db - high_db
@@ -295,6 +271,41 @@ class DefaultModel:
                 if abs(estimate - self.gamma) >= t["gammaStep"]:
                     self._set_gamma(estimate)
                     computed_to = index + 1
+
+            # The vowels split the voiced level, which saturates early: a close /i u/ is as much a vowel as an /a/.
+            vowel_weights = self.vowel_stage.analyse(
+                power[index],
+                self.gamma,
+                (rounding_score - t["roundStartDb"]) / t["roundSpanDb"],
+                _clamp01(open_level * level_gain) * gate,
+                gate,
+            )
+
+            # The mean of two balances that tell an open vowel: a high F1 and most of the voice in the jaw band.
+            f1_weight = t["f1Floor"] + (1 - t["f1Floor"]) * _clamp01((f1_balance - t["f1StartDb"]) / t["f1SpanDb"])
+            band_weight = t["f1Floor"] + (1 - t["f1Floor"]) * _clamp01(
+                (open_db - speech_db - t["jawBalanceStartDb"]) / t["jawBalanceSpanDb"]
+            )
+            # Which vowel it is (the vowel stage's mix: formants over gamma and the rounding) tells /e/ from /i/ and
+            # /o/ from /a/, where the bands differ little: its openness makes up part of the weight.
+            share = t["vowelJawShare"]
+            jaw_weight = share * self.vowel_stage.mean_over(t["vowelJawOpenness"]) + (1 - share) * (
+                (f1_weight + band_weight) / 2
+            )
+            # A voiceless onset (a word-initial /s/, a breath) has its noise in the jaw band but little at 0.3-0.9 kHz:
+            # after a pause the mouth waits for that band to be near its running peak and a fair share of the speech
+            # band; once it was, voiceless consonants inside words keep their jaw until the gate closes again.
+            if gate < t["voicedOnsetGate"]:
+                self.voiced_onset = False
+            voiced_level = js_min(
+                _clamp01((low_db - self.voice_peak - t["voicedLevelStartDb"]) / t["voicedLevelSpanDb"]),
+                _clamp01((low_db - speech_db - t["voicedBalanceStartDb"]) / t["voicedBalanceSpanDb"]),
+            )
+            if voiced_level >= 1:
+                self.voiced_onset = True
+            voiced = 1 if self.voiced_onset else voiced_level
+            open_target = open_level * gate * jaw_weight * voiced
+
             fricative_gate = (
                 _clamp01((fricative_db - self.fricative_floor - t["gateLowDb"]) / (t["gateHighDb"] - t["gateLowDb"]))
                 if has_signal
@@ -310,14 +321,7 @@ class DefaultModel:
             self.smooth_closed = self._follow(self.smooth_closed, closed_target)
             weights[index] = (_clamp01(self.smooth_kiss), _clamp01(self.smooth_closed), _clamp01(self.smooth_open))
             if vowels is not None:
-                # The vowels split the voiced level, which saturates early: a close /i u/ is as much a vowel as an /a/.
-                vowels[index] = self.vowel_stage.analyse(
-                    power[index],
-                    self.gamma,
-                    (rounding_score - t["roundStartDb"]) / t["roundSpanDb"],
-                    _clamp01(open_level * level_gain) * gate,
-                    gate,
-                )
+                vowels[index] = vowel_weights
             energies[index] = (
                 speech_db - self.speech_floor if has_signal else 0.0,
                 open_db - self.open_peak,

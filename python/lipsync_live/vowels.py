@@ -164,6 +164,14 @@ class VowelEstimator:
         if self._owns_tracker:
             self.tracker.reset()
 
+    def mean_over(self, values: dict) -> float:
+        """The mix's mean of one value per vowel class (``values`` by name a i u e o): the sum of share x value
+        (0 before any speech frame gave formants)."""
+        mean = 0.0
+        for c, name in enumerate(VOWEL_NAMES):
+            mean += self._mix[c] * values[name]
+        return mean
+
     def analyse(self, power, gamma: float, rounding: float, level_target: float, voicing: float) -> tuple:
         """Analyses one frame and returns its five weights (a, i, u, e, o).
 

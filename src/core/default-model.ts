@@ -35,7 +35,8 @@ function nextPowerOfTwo(value: number): number {
  *   decays slowly, so any input level maps to the same mouth range (δ becomes a trim);
  * - a soft speech gate: open when the speech band is well above its floor and within 35 dB of the peak;
  * - mouthOpen = jaw-band level within 30 dB of its running peak × a jaw weight (open vowels have a high F1 and
- *   most of their energy in the jaw band: the mean of the F1 balance and the jaw-over-speech-band balance) × the
+ *   most of their energy in the jaw band: the mean of the F1 balance and the jaw-over-speech-band balance, blended
+ *   half and half with the openness of the vowel stage's mix, which tells which vowel it is) × the
  *   gate × a voicing weight after a pause (the 0.3–0.9 kHz band within 15 dB of its running peak and within 5 dB
  *   of the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not open the jaw);
  * - kiss = a rounding score over its span × the gate × a little jaw-band level × a low-F1 weight (an open vowel's
@@ -145,7 +146,9 @@ export class DefaultModel {
   private roundReference: number = DEFAULT_MODEL_TUNING.roundReferenceDb;
   private readonly formants: FormantTracker;
   private readonly kissFormantReferenceDb: Float64Array;
-  private vowelStage: VowelEstimator | null = null;
+  /** The vowel stage: its mix feeds the jaw weight whatever the option; the option only decides the output. */
+  private readonly vowelStage: VowelEstimator;
+  private vowelsOut = false;
 
   /**
    * @param options - Resolved engine options.
@@ -169,7 +172,11 @@ export class DefaultModel {
     this.formantSpacing = new FormantSpacing(sampleRate / this.fftSize, this.fftSize >> 1);
     this.vocalTract = new VocalTractEstimator();
     this.formants = new FormantTracker(sampleRate, this.fftSize);
-    this.kissFormantReferenceDb = Float64Array.from(DEFAULT_MODEL_TUNING.kissFormantReferenceHz, (hz) => 20 * Math.log10(hz));
+    this.kissFormantReferenceDb = Float64Array.from(
+      DEFAULT_MODEL_TUNING.kissFormantReferenceHz,
+      (hz) => 20 * Math.log10(hz),
+    );
+    this.vowelStage = new VowelEstimator(sampleRate, this.fftSize, this.formants);
     this.update(options, sampleRate, hopSeconds);
   }
 
@@ -192,9 +199,8 @@ export class DefaultModel {
     this.attackRate = attackS > 0 ? 1 - Math.exp(-hopSeconds / attackS) : 1;
     this.autoGamma = options.vocalTract === 'auto';
     this.formants.setHop(hopSeconds);
-    if (!options.vowels) this.vowelStage = null;
-    else this.vowelStage ??= new VowelEstimator(sampleRate, this.fftSize, this.formants);
-    this.vowelStage?.setRates(hopSeconds, this.attackRate, this.releaseRate);
+    this.vowelsOut = options.vowels;
+    this.vowelStage.setRates(hopSeconds, this.attackRate, this.releaseRate);
     this.setGamma(options.vocalTract === 'auto' ? this.vocalTract.gamma : options.vocalTract);
   }
 
@@ -230,12 +236,12 @@ export class DefaultModel {
     this.voicedOnset = false;
     this.smoothOpen = this.smoothKiss = this.smoothClosed = 0;
     this.formants.reset();
-    this.vowelStage?.reset();
+    this.vowelStage.reset();
   }
 
   /** The five vowel weights of the last frame (updated in place), or null when the option `vowels` is off. */
   get vowels(): VowelWeights | null {
-    return this.vowelStage?.weights ?? null;
+    return this.vowelsOut ? this.vowelStage.weights : null;
   }
 
   private bandDb(lo: number, hi: number): number {
@@ -303,26 +309,7 @@ export class DefaultModel {
     }
     this.lastGate = gate;
 
-    // Two balances tell an open vowel: a high F1 (the F1 balance) and most of the voice in the jaw band (the jaw
-    // balance). Each alone is tilted by the microphone and the voice; their mean errs less.
-    const f1Weight = t.f1Floor + (1 - t.f1Floor) * clamp01((f1Balance - t.f1StartDb) / t.f1SpanDb);
-    const bandWeight =
-      t.f1Floor + (1 - t.f1Floor) * clamp01((openDb - speechDb - t.jawBalanceStartDb) / t.jawBalanceSpanDb);
-    const jawWeight = (f1Weight + bandWeight) / 2;
     const openLevel = clamp01((openDb - this.openPeak + t.openRangeDb) / t.openRangeDb);
-    // A voiceless onset (the /s/ of "saved", a breath) has its noise in the jaw band but little at 0.3–0.9 kHz
-    // (voicing and F1): after a pause the mouth waits for that band to be both near its running peak and a fair
-    // share of the speech band. Once it was, the weight stays 1 until the gate closes again, so the voiceless
-    // consonants inside words keep their jaw.
-    if (gate < t.voicedOnsetGate) this.voicedOnset = false;
-    const voicedLevel = Math.min(
-      clamp01((lowDb - this.voicePeak - t.voicedLevelStartDb) / t.voicedLevelSpanDb),
-      clamp01((lowDb - speechDb - t.voicedBalanceStartDb) / t.voicedBalanceSpanDb),
-    );
-    if (voicedLevel >= 1) this.voicedOnset = true;
-    const voiced = this.voicedOnset ? 1 : voicedLevel;
-    const openTarget = openLevel * gate * jawWeight * voiced;
-
     // Rounding lowers F2 and F3: energy leaves 2.4–3 kHz while the F1 region (0.3–0.9 kHz) keeps it. The
     // balance is a level ratio, so it needs no calibration of the level; the voice's (and microphone's)
     // spectral tilt shifts it for every vowel alike, which the running reference takes away.
@@ -366,6 +353,38 @@ export class DefaultModel {
       if (Math.abs(estimate - this.gamma) >= t.gammaStep) this.setGamma(estimate);
     }
 
+    // The vowels split the voiced level, which saturates early: a close /i u/ is as much a vowel as an /a/.
+    this.vowelStage.analyse(
+      power,
+      this.gamma,
+      (roundingScore - t.roundStartDb) / t.roundSpanDb,
+      clamp01(openLevel * VOWEL_TUNING.levelGain) * gate,
+      gate,
+    );
+
+    // Two balances tell an open vowel: a high F1 (the F1 balance) and most of the voice in the jaw band (the jaw
+    // balance). Each alone is tilted by the microphone and the voice; their mean errs less.
+    const f1Weight = t.f1Floor + (1 - t.f1Floor) * clamp01((f1Balance - t.f1StartDb) / t.f1SpanDb);
+    const bandWeight =
+      t.f1Floor + (1 - t.f1Floor) * clamp01((openDb - speechDb - t.jawBalanceStartDb) / t.jawBalanceSpanDb);
+    // Which vowel it is (the vowel stage's mix, from the formants over γ and the rounding) tells /e/ from /i/ and
+    // /o/ from /a/, where the bands differ little: its openness makes up part of the weight.
+    const jawWeight =
+      t.vowelJawShare * this.vowelStage.meanOver(t.vowelJawOpenness) +
+      (1 - t.vowelJawShare) * ((f1Weight + bandWeight) / 2);
+    // A voiceless onset (the /s/ of "saved", a breath) has its noise in the jaw band but little at 0.3–0.9 kHz
+    // (voicing and F1): after a pause the mouth waits for that band to be both near its running peak and a fair
+    // share of the speech band. Once it was, the weight stays 1 until the gate closes again, so the voiceless
+    // consonants inside words keep their jaw.
+    if (gate < t.voicedOnsetGate) this.voicedOnset = false;
+    const voicedLevel = Math.min(
+      clamp01((lowDb - this.voicePeak - t.voicedLevelStartDb) / t.voicedLevelSpanDb),
+      clamp01((lowDb - speechDb - t.voicedBalanceStartDb) / t.voicedBalanceSpanDb),
+    );
+    if (voicedLevel >= 1) this.voicedOnset = true;
+    const voiced = this.voicedOnset ? 1 : voicedLevel;
+    const openTarget = openLevel * gate * jawWeight * voiced;
+
     const fricativeGate = hasSignal
       ? clamp01((fricativeDb - this.fricativeFloor - t.gateLowDb) / (t.gateHighDb - t.gateLowDb))
       : 0;
@@ -378,14 +397,6 @@ export class DefaultModel {
     out.mouthOpen = clamp01(this.smoothOpen);
     out.kiss = clamp01(this.smoothKiss);
     out.lipsClosed = clamp01(this.smoothClosed);
-    // The vowels split the voiced level, which saturates early: a close /i u/ is as much a vowel as an /a/.
-    this.vowelStage?.analyse(
-      power,
-      this.gamma,
-      (roundingScore - t.roundStartDb) / t.roundSpanDb,
-      clamp01(openLevel * VOWEL_TUNING.levelGain) * gate,
-      gate,
-    );
 
     const e = this.energies;
     e[0] = hasSignal ? speechDb - this.speechFloor : 0;

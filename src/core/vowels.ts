@@ -272,6 +272,23 @@ export class VowelEstimator {
     this.write();
   }
 
+  /**
+   * The mix's mean of one value per vowel class: Σ share × value (0 before any speech frame gave formants).
+   *
+   * @param values - One value per class, by {@link VOWEL_NAMES}.
+   * @returns The mean weighted by the current mix.
+   */
+  meanOver(values: Readonly<VowelWeights>): number {
+    const m = this.mix;
+    return (
+      (m[0] as number) * values.a +
+      (m[1] as number) * values.i +
+      (m[2] as number) * values.u +
+      (m[3] as number) * values.e +
+      (m[4] as number) * values.o
+    );
+  }
+
   private write(): void {
     const w = this.weights;
     const level = clamp01(this.level);

@@ -26,7 +26,7 @@ export const DEFAULT_MODEL_TABLE = {
   f1SpanDb: 25,
   /**
    * Floor of both jaw-weight ramps (the F1 balance at or below `f1StartDb`, a nasal murmur; the jaw balance at or
-   * below `jawBalanceStartDb`); 1 switches the jaw weight off.
+   * below `jawBalanceStartDb`); 1 switches the ramps' part of the jaw weight off.
    */
   f1Floor: 0.2,
   /**
@@ -38,6 +38,22 @@ export const DEFAULT_MODEL_TABLE = {
   jawBalanceStartDb: -10,
   /** Span of the jaw balance from weight `f1Floor` to 1, in dB. */
   jawBalanceSpanDb: 15,
+  /**
+   * Share of the vowel stage in the jaw weight: the jaw weight is this share of the vowel mix's openness plus
+   * the rest of the mean of the two ramps above. The ramps read how much energy lies near F1, which a dark or bright voice
+   * shifts; the mix reads which vowel it is (the formants over γ and the rounding), which tells /e/ from /i/ and /o/ from
+   * /a/ where the bands barely differ. Measured (live, pooled open_r): 0.5 raised corpus-real-dev 0.60 → 0.63, 0.33 and
+   * 0.67 about the same, 1 (the mix alone) lower on the synthetic sets. The mix is computed whether or not the option
+   * `vowels` outputs it.
+   */
+  vowelJawShare: 0.5,
+  /**
+   * How open the jaw is on each vowel class of the mix (0 closed … 1 fully open; a i u e o): round numbers near
+   * the scored targets (open 1, open-rounded 0.7, other 0.35, rounded 0.2) averaged over the phones each class holds on the
+   * development sets (e: /ɛ eɪ/ and Spanish e; o: /ɔ oʊ/ and Spanish o). A least-squares fit of the targets on the mix gave
+   * about a 0.75, i 0.33, u 0.24, e 0.54, o 0.42 (shrunk by the classifier's errors); the spread below measured 0.01 higher.
+   */
+  vowelJawOpenness: { a: 1, i: 0.35, u: 0.2, e: 0.7, o: 0.45 },
   /** Voicing band used for the speech gate and level, in Hz. */
   speechBand: [250, 4000],
   /** How fast the noise floor may rise during speech, in dB/s (it falls at once). */
