@@ -95,14 +95,35 @@ function clicks(sr, seconds, every, amp) {
   return f32(Array.from({ length: Math.round(sr * seconds) }, (_, i) => (i % every === 0 ? amp : 0)));
 }
 
-function speechClip() {
+function speechClip(seconds = 0.5) {
   const bytes = readFileSync(new URL('../test/fixtures/speech-22050.wav', import.meta.url));
   const dataAt = bytes.indexOf('data') + 8;
   const start = Math.round(0.25 * 22050);
-  const length = Math.round(0.5 * 22050);
+  const length = Math.round(seconds * 22050);
   const out = [];
   for (let i = 0; i < length; i++) out.push(bytes.readInt16LE(dataAt + 2 * (start + i)) / 32768);
   return out;
+}
+
+/**
+ * `samples` in a room: convolved with a generated impulse response, the direct sound and a tail of seeded noise
+ * falling 60 dB in `rt60` s, scaled to a direct-to-reverberant ratio of 0 dB (the eval's `reverb` variant, smaller).
+ */
+function inRoom(samples, sr, rt60, seed) {
+  const length = Math.round(rt60 * sr);
+  const next = lcg(seed);
+  const tail = Array.from({ length }, (_, n) =>
+    n === 0 ? 0 : (2 * next() - 1) * Math.exp((-3 * Math.LN10 * n) / length),
+  );
+  const gain = 1 / Math.sqrt(tail.reduce((sum, x) => sum + x * x, 0));
+  const impulse = tail.map((x, n) => (n === 0 ? 1 : x * gain));
+  const out = new Float64Array(samples.length);
+  for (let i = 0; i < samples.length; i++) {
+    let sum = 0;
+    for (let n = 0; n < length && n <= i; n++) sum += impulse[n] * samples[i - n];
+    out[i] = sum * 0.5;
+  }
+  return f32(out);
 }
 
 const inputs = [
@@ -174,6 +195,13 @@ const inputs = [
       'espeak-ng en-us "Bob bought a blue balloon…", 0.25–0.75 s of test/fixtures/speech-22050.wav (16-bit PCM / 32768)',
     sampleRate: 22050,
     samples: speechClip(),
+  },
+  {
+    name: 'speech-room',
+    description:
+      'the espeak-ng speech of `speech`, 0.25–1.45 s of the fixture, in a room: convolved with direct sound + seeded noise tail (RT60 0.4 s, direct-to-reverberant 0 dB), × 0.5',
+    sampleRate: 22050,
+    samples: inRoom(speechClip(1.2), 22050, 0.4, 11),
   },
   {
     name: 'child-vowels',

@@ -83,6 +83,11 @@ class DefaultModel:
         #: Voicing has been heard since the gate last dropped below ``voicedOnsetGate`` (a pause).
         self.voiced_onset = False
         self.last_gate = 0.0
+        self._last_speech_db = math.nan
+        self._steepest_fall = float(tuning["roomFallStartDb"])
+        self._recent_jaw = [0.0]
+        self._recent_jaw_next = 0
+        self._recent_jaw_count = 0
         self.frames_seen = 0
         self.saw_digital_silence = False
         self.primed = False
@@ -114,6 +119,11 @@ class DefaultModel:
         self.auto_gamma = options.vocal_tract == "auto"
         self.formants.set_hop(hop_seconds)
         self.vowels_out = bool(options.vowels)
+        # The jaw-band levels of the frames within closureDipWindowMs, the newest included.
+        recent = max(1, js_round(tuning["closureDipWindowMs"] / 1000 / hop_seconds)) + 1
+        if recent != len(self._recent_jaw):
+            self._recent_jaw = [0.0] * recent
+            self._recent_jaw_next = self._recent_jaw_count = 0
         self.vowel_stage.set_rates(hop_seconds, self.attack_rate, self.release_rate)
         self._set_gamma(self.vocal_tract.gamma if self.auto_gamma else options.vocal_tract)
 
@@ -147,6 +157,9 @@ class DefaultModel:
         self.saw_digital_silence = False
         self.voiced_onset = False
         self.smooth_open = self.smooth_kiss = self.smooth_closed = 0.0
+        self._last_speech_db = math.nan
+        self._steepest_fall = float(DEFAULT_MODEL_TUNING["roomFallStartDb"])
+        self._recent_jaw_next = self._recent_jaw_count = 0
         self.formants.reset()
         self.vowel_stage.reset()
 
@@ -174,6 +187,27 @@ class DefaultModel:
             total = np.cumsum(power[:, low:high], axis=-1)[:, -1]
             out[:, column] = 10 * np.log10(total + POWER_EPSILON) + self.trim_db
         return out
+
+    def _room_closure(self, speech_db: float, open_db: float, previous_gate: float, dt: float) -> float:
+        """The closure a reverberant room hides (1 = none, towards 0 = close the mouth), as ``roomClosure`` in
+        TypeScript: the steepest fall of the speech band heard in speech (dB per 10 ms, a slowly decaying peak) says
+        how reverberant the input is; the more it is, the more a fall of the jaw band below its maximum of the last
+        ``closureDipWindowMs`` closes the mouth (a room's tail would hold it open through a /b/)."""
+        t = DEFAULT_MODEL_TUNING
+        if self._last_speech_db == self._last_speech_db and previous_gate >= t["roomFallGate"]:
+            fall = ((self._last_speech_db - speech_db) * 0.01) / dt
+            self._steepest_fall = js_max(fall, self._steepest_fall - t["roomFallDecayDbPerS"] * dt)
+        self._last_speech_db = speech_db
+        recent = self._recent_jaw
+        recent[self._recent_jaw_next] = open_db
+        self._recent_jaw_next = (self._recent_jaw_next + 1) % len(recent)
+        self._recent_jaw_count = min(len(recent), self._recent_jaw_count + 1)
+        highest = -math.inf
+        for i in range(self._recent_jaw_count):
+            highest = js_max(highest, recent[i])
+        reverberant = _clamp01((t["roomDryFallDb"] - self._steepest_fall) / (t["roomDryFallDb"] - t["roomWetFallDb"]))
+        dip = _clamp01(1 + (open_db - highest + t["closureDipStartDb"]) / t["closureDipSpanDb"])
+        return 1 - reverberant * (1 - dip)
 
     def _follow(self, previous: float, target: float) -> float:
         return previous + (target - previous) * (self.attack_rate if target > previous else self.release_rate)
@@ -226,6 +260,7 @@ class DefaultModel:
                 gate = js_min(over_floor, below_peak)
                 self.open_peak = js_max(open_db, self.open_peak - t["peakDecayDbPerS"] * dt * gate)
                 self.voice_peak = js_max(low_db, self.voice_peak - t["peakDecayDbPerS"] * dt * gate)
+            previous_gate = self.last_gate
             self.last_gate = gate
 
             open_level = _clamp01((open_db - self.open_peak + t["openRangeDb"]) / t["openRangeDb"])
@@ -304,7 +339,9 @@ class DefaultModel:
             if voiced_level >= 1:
                 self.voiced_onset = True
             voiced = 1 if self.voiced_onset else voiced_level
-            open_target = open_level * gate * jaw_weight * voiced
+            open_target = (
+                open_level * gate * jaw_weight * voiced * self._room_closure(speech_db, open_db, previous_gate, dt)
+            )
 
             fricative_gate = (
                 _clamp01((fricative_db - self.fricative_floor - t["gateLowDb"]) / (t["gateHighDb"] - t["gateLowDb"]))

@@ -137,6 +137,11 @@ export class DefaultModel {
   private voicePeak = 0;
   private voicedOnset = false;
   private lastGate = 0;
+  private lastSpeechDb = Number.NaN;
+  private steepestFall: number = DEFAULT_MODEL_TUNING.roomFallStartDb;
+  private recentJaw = new Float64Array(1);
+  private recentJawNext = 0;
+  private recentJawCount = 0;
   private framesSeen = 0;
   private sawDigitalSilence = false;
   private primed = false;
@@ -200,6 +205,12 @@ export class DefaultModel {
     this.autoGamma = options.vocalTract === 'auto';
     this.formants.setHop(hopSeconds);
     this.vowelsOut = options.vowels;
+    // The jaw-band levels of the frames within closureDipWindowMs, the newest included.
+    const recent = Math.max(1, Math.round(DEFAULT_MODEL_TUNING.closureDipWindowMs / 1000 / hopSeconds)) + 1;
+    if (recent !== this.recentJaw.length) {
+      this.recentJaw = new Float64Array(recent);
+      this.recentJawNext = this.recentJawCount = 0;
+    }
     this.vowelStage.setRates(hopSeconds, this.attackRate, this.releaseRate);
     this.setGamma(options.vocalTract === 'auto' ? this.vocalTract.gamma : options.vocalTract);
   }
@@ -235,6 +246,9 @@ export class DefaultModel {
     this.sawDigitalSilence = false;
     this.voicedOnset = false;
     this.smoothOpen = this.smoothKiss = this.smoothClosed = 0;
+    this.lastSpeechDb = Number.NaN;
+    this.steepestFall = DEFAULT_MODEL_TUNING.roomFallStartDb;
+    this.recentJawNext = this.recentJawCount = 0;
     this.formants.reset();
     this.vowelStage.reset();
   }
@@ -307,6 +321,7 @@ export class DefaultModel {
       this.openPeak = Math.max(openDb, this.openPeak - t.peakDecayDbPerS * dt * gate);
       this.voicePeak = Math.max(lowDb, this.voicePeak - t.peakDecayDbPerS * dt * gate);
     }
+    const previousGate = this.lastGate;
     this.lastGate = gate;
 
     const openLevel = clamp01((openDb - this.openPeak + t.openRangeDb) / t.openRangeDb);
@@ -383,7 +398,7 @@ export class DefaultModel {
     );
     if (voicedLevel >= 1) this.voicedOnset = true;
     const voiced = this.voicedOnset ? 1 : voicedLevel;
-    const openTarget = openLevel * gate * jawWeight * voiced;
+    const openTarget = openLevel * gate * jawWeight * voiced * this.roomClosure(speechDb, openDb, previousGate, dt);
 
     const fricativeGate = hasSignal
       ? clamp01((fricativeDb - this.fricativeFloor - t.gateLowDb) / (t.gateHighDb - t.gateLowDb))
@@ -409,6 +424,32 @@ export class DefaultModel {
     if (this.withSpectrum) {
       for (let k = 0; k < power.length; k++) this.processed[k] = toDb(power[k] as number);
     }
+  }
+
+  /**
+   * The closure a reverberant room hides (1 = none, towards 0 = close the mouth). In a dry recording the voice falls
+   * 12–50 dB within 10 ms at a closure or an offset, and the jaw-band level follows; in a room the direct sound stops
+   * but the tail keeps the band up, decaying at 60 dB per RT60 (1.5 dB per 10 ms at RT60 0.4 s), so a /b/ between two
+   * vowels never looks closed. The steepest fall of the speech band heard in speech (dB per 10 ms, a peak that decays
+   * slowly) says how reverberant the input is; the more it is, the more a fall of the jaw band below its maximum of the
+   * last `closureDipWindowMs` closes the mouth.
+   */
+  private roomClosure(speechDb: number, openDb: number, previousGate: number, dt: number): number {
+    const t = DEFAULT_MODEL_TUNING;
+    if (this.lastSpeechDb === this.lastSpeechDb && previousGate >= t.roomFallGate) {
+      const fall = ((this.lastSpeechDb - speechDb) * 0.01) / dt;
+      this.steepestFall = Math.max(fall, this.steepestFall - t.roomFallDecayDbPerS * dt);
+    }
+    this.lastSpeechDb = speechDb;
+    const recent = this.recentJaw;
+    recent[this.recentJawNext] = openDb;
+    this.recentJawNext = (this.recentJawNext + 1) % recent.length;
+    this.recentJawCount = Math.min(recent.length, this.recentJawCount + 1);
+    let highest = -Infinity;
+    for (let i = 0; i < this.recentJawCount; i++) highest = Math.max(highest, recent[i] as number);
+    const reverberant = clamp01((t.roomDryFallDb - this.steepestFall) / (t.roomDryFallDb - t.roomWetFallDb));
+    const dip = clamp01(1 + (openDb - highest + t.closureDipStartDb) / t.closureDipSpanDb);
+    return 1 - reverberant * (1 - dip);
   }
 
   private follow(previous: number, target: number): number {

@@ -1,5 +1,7 @@
 import { describe, expect, it } from 'vitest';
+import { readFileSync } from 'node:fs';
 import { analyzeBuffer, DEFAULT_PRESET, LipSyncEngine, type LipSyncFrame } from '../../src/core/index.js';
+import { DEFAULT_MODEL_TUNING } from '../../src/core/dsp.js';
 import { readWav } from '../helpers/wav.js';
 
 const speech = readWav(new URL('../fixtures/speech-48000.wav', import.meta.url));
@@ -202,5 +204,65 @@ describe('the default model features by name', () => {
     expect(kept[0]?.features).not.toBe(kept[1]?.features);
     expect(analyzeBuffer(samples, rate, { preset: 'paper', includeEnergies: true })[0]?.features).toBeUndefined();
     expect(analyzeBuffer(samples, rate)[0]?.features).toBeUndefined();
+  });
+});
+
+describe('the reverberation closure', () => {
+  const vector = (name: string) =>
+    JSON.parse(readFileSync(new URL(`../../test-vectors/inputs/${name}.json`, import.meta.url), 'utf8')) as {
+      sampleRate: number;
+      samples: number[];
+    };
+  /** mouthOpen per frame, with the closure as tuned or switched off (a dip that never starts). */
+  const open = (name: string, off: boolean) => {
+    const { sampleRate, samples } = vector(name);
+    const tuning = DEFAULT_MODEL_TUNING as unknown as Record<string, number>;
+    const saved = tuning['closureDipStartDb'] as number;
+    if (off) tuning['closureDipStartDb'] = 1e9;
+    try {
+      return analyzeBuffer(Float32Array.from(samples), sampleRate, { causal: true }).map((f) => f.mouthOpen);
+    } finally {
+      tuning['closureDipStartDb'] = saved;
+    }
+  };
+
+  it('closes the mouth between syllables that a room’s tail holds open', () => {
+    const on = open('speech-room', false);
+    const off = open('speech-room', true);
+    // The steepest fall of the voice in the room stays under roomFallStartDb and sinks towards roomWetFallDb, so the
+    // closure grows stronger through the file; it only ever lowers the mouth.
+    expect(on.every((v, i) => v <= (off[i] as number) + 1e-12)).toBe(true);
+    // At the dips between syllables (the frames where the mouth is lowest within ±50 ms, with the closure off) the
+    // closure brings the mouth further down.
+    const dips = off.flatMap((v, i) => {
+      const around = off.slice(Math.max(0, i - 5), i + 6);
+      return i > 5 && i < off.length - 5 && v === Math.min(...around) && Math.max(...around) > v + 0.2 ? [i] : [];
+    });
+    const ratios = dips.filter((i) => (off[i] as number) >= 0.05).map((i) => (on[i] as number) / (off[i] as number));
+    expect(ratios.length).toBeGreaterThanOrEqual(3);
+    expect(ratios.reduce((a, b) => a + b, 0) / ratios.length).toBeLessThan(0.8);
+    expect(ratios.filter((r) => r < 0.6).length).toBeGreaterThanOrEqual(2);
+  });
+
+  it('leaves a dry voice alone once it has shown one steep fall', () => {
+    const run = (off: boolean) => {
+      const tuning = DEFAULT_MODEL_TUNING as unknown as Record<string, number>;
+      const saved = tuning['closureDipStartDb'] as number;
+      if (off) tuning['closureDipStartDb'] = 1e9;
+      try {
+        return analyzeBuffer(speech16.samples, speech16.sampleRate, { causal: true });
+      } finally {
+        tuning['closureDipStartDb'] = saved;
+      }
+    };
+    const on = run(false);
+    const off = run(true);
+    // Before the first fall steeper than roomDryFallDb (here at 0.55 s, where espeak's first syllable ends) the
+    // input counts as half reverberant; from 0.8 s on the smoothing has forgotten it.
+    const late = on
+      .filter((f) => f.time >= 0.8)
+      .map((f, i, all) => Math.abs(f.mouthOpen - (off[off.length - all.length + i] as LipSyncFrame).mouthOpen));
+    expect(late.length).toBeGreaterThan(100);
+    expect(Math.max(...late)).toBeLessThan(1e-6);
   });
 });

@@ -144,6 +144,39 @@ export const DEFAULT_MODEL_TABLE = {
    * the speech gate (0–1) drops below this: a pause.
    */
   voicedOnsetGate: 0.9,
+  /**
+   * Reverberation. The steepest fall of the speech band (dB per 10 ms of audio, from one frame to the next while the
+   * previous frame's gate was at least `roomFallGate`) is tracked as a peak that decays slowly: a dry voice falls 12–50 dB
+   * within 10 ms at its closures and offsets, a voice in a room (RT60 0.4 s, direct-to-reverberant ratio 0 dB) 5–9 dB,
+   * its tail decaying behind it. This is the peak assumed before any fall is heard, in dB per 10 ms (halfway: a short
+   * file is neither until it has shown a fall).
+   */
+  roomFallStartDb: 10,
+  /**
+   * How fast that peak decays, in dB per 10 ms per s of audio (a room that stays reverberant is found within
+   * a few seconds; one steep fall makes it dry again at once).
+   */
+  roomFallDecayDbPerS: 2,
+  /**
+   * A frame-to-frame fall counts when the earlier frame's speech gate was at least this open (0–1): speech, not the
+   * noise of a pause.
+   */
+  roomFallGate: 0.5,
+  /** Steepest fall (dB per 10 ms) at or above which the input counts as dry: no reverberation closure. */
+  roomDryFallDb: 12,
+  /** Steepest fall at or below which the input counts as fully reverberant. */
+  roomWetFallDb: 8,
+  /**
+   * In proportion to the reverberation, a fall of the jaw-band level below its maximum over this many ms (the
+   * frame itself included) closes the mouth: a /b/ between two vowels in a room, whose tail would hold the jaw open.
+   * Measured with the eval's `reverb` variant: closure corpus-dev 0.71 → 0.84, corpus-real-dev 0.86 → 0.94; on the
+   * original files open_r within 0.003.
+   */
+  closureDipWindowMs: 50,
+  /** Fall below that maximum where the closure starts, in dB. */
+  closureDipStartDb: 4,
+  /** Span of the fall from no closure to a closed mouth, in dB. */
+  closureDipSpanDb: 6,
   /** Attack time constant as a fraction of the release time constant. */
   attackRatio: 0.5,
   /** With γ automatic, frames whose speech gate is at least this open feed the estimate (0–1). */
