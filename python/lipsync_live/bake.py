@@ -105,7 +105,9 @@ def bake_track(
         source: Name written into the track's metadata.
         progress: Called with the fraction of the audio analysed, 0 ... 1.
         causal: True for the live engine's frames (late by the analysis delay); default False.
-        **options: Engine options (preset, sensitivity, smoothing, vocal_tract, ...).
+        **options: Engine options (preset, sensitivity, smoothing, vocal_tract, vowels, ...); ``vowels`` (default:
+            the preset's, on for ``default``, off for the paper presets) decides whether the vowel channels of the
+            VRM, Oculus and ARKit rigs follow the vowel weights or the rig's fixed mix of the three weights.
     """
     samples = np.asarray(samples, dtype=np.float32).reshape(-1)
     if samples.shape[0] == 0:

@@ -52,6 +52,8 @@ STDIN_SOURCE = "stdin"
 RAW_ENCODINGS = ("s16le", "f32le")
 #: Most ``--channels`` accepted (a WAV's 16-bit channel count).
 MAX_CHANNELS = 65535
+#: The values of ``--vowels``: ``on`` sets the engine option ``vowels`` to True, ``off`` to False.
+VOWELS_VALUES = ("on", "off")
 
 _JS_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|0[xX][0-9a-fA-F]+|0[oO][0-7]+|0[bB][01]+")
 
@@ -119,8 +121,11 @@ def _parser() -> argparse.ArgumentParser:
         sub.add_argument("--sensitivity")
         sub.add_argument("--smoothness")
         sub.add_argument("--vocal-tract")
+        sub.add_argument("--vowels")
     return parser
 
+
+_DEFAULT_VOWELS = "on" if resolve_options(preset=DEFAULT_PRESET).vowels else "off"
 
 HELP = f"""Usage: {PROGRAM} analyze INPUT... [options]
        {PROGRAM} live --osc HOST:PORT [--vmc] [--input FILE.wav | --input - [--raw s16le|f32le --sample-rate HZ]] [options]
@@ -163,6 +168,10 @@ Analysis (both commands; defaults come from the preset)
       --smoothness T      smoothing tau per analysis frame, 0 ... 0.999 ({DEFAULT_PRESET} {PRESETS[DEFAULT_PRESET]["smoothing"]})
       --vocal-tract G     vocal-tract factor gamma, 0.5 ... 2, or auto (estimated from the voice; default preset only)
                           ({DEFAULT_PRESET} {PRESETS[DEFAULT_PRESET]["vocalTract"]}; paper presets 1, or 0.8 for male voices)
+      --vowels on|off     the five vowel weights a i u e o, which drive the vowel channels of the
+                          vrm, oculus and arkit rigs ({DEFAULT_PRESET} {_DEFAULT_VOWELS}; paper presets off); off: those
+                          channels follow the rig's fixed mix of the three weights (withoutVowels).
+                          The three weights are the same either way
 
   -h, --help              this text
   -v, --version           the version
@@ -173,7 +182,7 @@ Exit codes: 0 every input done, 1 some inputs failed (the others were still proc
 
 
 def engine_options(args) -> dict:
-    """Engine options from ``--preset``, ``--sensitivity``, ``--smoothness``, ``--vocal-tract``."""
+    """Engine options from ``--preset``, ``--sensitivity``, ``--smoothness``, ``--vocal-tract``, ``--vowels``."""
     preset = args.preset if args.preset is not None else DEFAULT_PRESET
     if preset not in PRESET_NAMES:
         raise UsageError(f'--preset must be one of {", ".join(PRESET_NAMES)} (got "{preset}")')
@@ -183,6 +192,8 @@ def engine_options(args) -> dict:
         value = "auto" if flag == "vocal-tract" and text == "auto" else js_number_argument(flag, text)
         if value is not None:
             options[key] = value
+    if args.vowels is not None:
+        options["vowels"] = _one_of("vowels", args.vowels, VOWELS_VALUES, "on") == "on"
     try:
         resolve_options(**options)
     except LipSyncError as error:

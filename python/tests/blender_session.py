@@ -131,5 +131,19 @@ settings.filepath = flac
 run("flac", bpy.ops.lipsync_live.bake)
 results["flac_keys"] = keyframes(paper)
 settings.filepath = speech
+# 8. The vowel weights (issue 14): the preset sets them (paper off, default on), the switch opts the paper preset in.
+scene.render.fps = 24
+vrm = mesh_with_keys("VrmHead", ["aa", "ih", "ou", "ee", "oh"])
+settings.target = vrm
+settings.mapping = "vrm"
+settings.preset = "default"
+results["vowels_default"] = settings.vowels
+settings.preset = "paper"
+results["vowels_paper"] = settings.vowels
+run("vrm_fallback", bpy.ops.lipsync_live.bake)
+results["vrm_fallback_keys"] = keyframes(vrm)
+settings.vowels = True
+run("vrm_vowels", bpy.ops.lipsync_live.bake)
+results["vrm_vowels_keys"] = keyframes(vrm)
 results["panel_registered"] = hasattr(bpy.types, "LIPSYNC_PT_panel")
 print("RESULTS " + json.dumps(results))

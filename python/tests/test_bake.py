@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
-from conftest import FIXTURES_DIR
+from conftest import FIXTURES_DIR, PYTHON_DIR
 from lipsync_live import LipSyncError, analyze_buffer, bake
 from lipsync_live.rigs import RIGS
 from lipsync_live.wav import read_wav
@@ -56,6 +60,29 @@ def test_bake_track_holds_the_latest_analysis_frame():
         done = np.flatnonzero(frames.time <= t + 0.5 / rate)
         expected = np.zeros(3) if done.size == 0 else frames.weights[done[-1]]
         assert np.allclose(track.weights[k], expected, atol=1e-7), f"output frame {k}"
+
+
+@pytest.mark.parametrize("preset, vowels", [("paper", True), ("paper", False), ("default", False), ("default", None)])
+def test_bake_follows_the_vowels_option_as_the_cli_flag_does(preset, vowels):
+    """A VRM bake keys what ``analyze --rig vrm --vowels on|off`` writes (issue 14); the three weights stay as they are."""
+    speech = FIXTURES_DIR / "speech-22050.wav"
+    samples, rate = read_wav(speech)
+    options = {} if vowels is None else {"vowels": vowels}
+    track = bake.bake_track(samples, rate, 24, preset=preset, **options)
+    assert (track.vowels is not None) == (vowels is not False)
+    assert np.array_equal(track.weights, bake.bake_track(samples, rate, 24, preset=preset).weights)
+    flag = [] if vowels is None else ["--vowels", "on" if vowels else "off"]
+    completed = subprocess.run(
+        [sys.executable, "-m", "lipsync_live", "analyze", str(speech), "-f", "csv", "--rig", "vrm", "--frame-rate", "24", "--preset", preset, *flag],
+        capture_output=True, text=True, timeout=120, check=True, env={**os.environ, "PYTHONPATH": str(PYTHON_DIR)},
+    )  # fmt: skip
+    lines = completed.stdout.strip().splitlines()
+    assert lines[0] == "time,aa,ih,ou,ee,oh"
+    table = np.array([[float(x) for x in line.split(",")[1:]] for line in lines[1:]])
+    curves = bake.shape_key_curves(track, {name: f"vrm:{name}" for name in ("aa", "ih", "ou", "ee", "oh")})
+    assert table.shape == (track.frame_count, 5)
+    for column, name in enumerate(("aa", "ih", "ou", "ee", "oh")):
+        assert np.abs(table[:, column] - curves[name]).max() <= 5.01e-5, name
 
 
 def test_curves_and_keyframe_points():

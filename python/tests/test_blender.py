@@ -118,3 +118,14 @@ def test_a_flac_decodes_through_blender(session):
         wav = np.array(wav_key["evaluated"])
         assert wav.max() > 0.05, name
         assert np.abs(flac - wav).max() < 0.02, name
+
+
+def test_vowel_weights_follow_the_preset_and_the_switch(session):
+    assert session["vowels_default"] is True and session["vowels_paper"] is False
+    assert session["vrm_fallback_result"] == session["vrm_vowels_result"] == ["FINISHED"]
+    assignments = {name: f"vrm:{name}" for name in ("aa", "ih", "ou", "ee", "oh")}
+    fallback = expected_curves(24, assignments, preset="paper")
+    vowels = expected_curves(24, assignments, preset="paper", vowels=True)
+    assert_keys_match(session["vrm_fallback_keys"], fallback, first_frame=1)
+    assert_keys_match(session["vrm_vowels_keys"], vowels, first_frame=1)
+    assert any(not np.allclose(fallback[name], vowels[name]) for name in assignments)

@@ -107,6 +107,14 @@ def test_formats_and_rigs_are_byte_identical(inputs, tmp_path, format_name, rig)
         ["-f", "csv", "--preset", "paper", "--causal"],
         ["-f", "json", "--preset", "paper", "--frame-rate", "100"],
         ["-f", "csv", "--frame-rate", "100", "--smoothness", "0.8"],
+        # --vowels (issue 14): the vowel weights under a paper preset, the rigs' fallback under default.
+        ["-f", "csv", "--preset", "paper", "--rig", "vrm", "--vowels", "on"],
+        ["-f", "json", "--preset", "paper-male", "--rig", "oculus", "--vowels", "on", "--frame-rate", "24"],
+        ["-f", "three-clip", "--preset", "paper", "--rig", "arkit", "--vowels", "on", "--causal"],
+        ["-f", "jsonl", "--preset", "paper", "--rig", "vrm", "--vowels", "off"],
+        ["-f", "csv", "--rig", "vrm", "--vowels", "off"],
+        ["-f", "json", "--rig", "arkit", "--vowels", "off", "--causal"],
+        ["-f", "csv", "--rig", "oculus", "--vowels", "on"],
     ],
 )
 def test_options_are_byte_identical(inputs, tmp_path, options):
@@ -161,9 +169,27 @@ USAGE_ERRORS = [
     ["analyze", "a.wav", "--preset", "paper", "--vocal-tract", "auto"],
     ["analyze", "a.wav", "--preset", "nope"],
     ["analyze", "a.wav", "--extended-shapes", "Q"],
+    ["analyze", "a.wav", "--vowels", "yes"],
+    ["analyze", "a.wav", "--vowels", "On"],
+    ["analyze", "a.wav", "--preset", "paper", "--vowels", ""],
     ["analyze", "a.wav", "b.wav", "-o", "x.json"],
     ["analyze", "a.wav", "-o", "x.json", "-d", "out"],
 ]
+
+
+def test_help_says_the_same_of_vowels():
+    """The --vowels entry of both help texts, word for word (it is plain ASCII in both)."""
+    node_run, python_run = run_both(["--help"], REPO_ROOT)
+
+    def vowels_entry(text: str):
+        lines = text.splitlines()
+        start = next(i for i, line in enumerate(lines) if line.lstrip().startswith("--vowels"))
+        end = next(i for i in range(start + 1, len(lines)) if not lines[i].startswith(" " * 26))
+        return lines[start:end]
+
+    entry = vowels_entry(node_run.stdout.decode())
+    assert vowels_entry(python_run.stdout.decode()) == entry
+    assert "withoutVowels" in " ".join(entry) and "paper presets off" in " ".join(entry)
 
 
 @pytest.mark.parametrize("args", USAGE_ERRORS, ids=" ".join)
@@ -206,6 +232,10 @@ def _stdin_cases():
         "wav jsonl vrm": (["-f", "jsonl", "--rig", "vrm", "--frame-rate", "30"], speech),
         "wav json": (["-f", "json"], speech),
         "wav three-clip": (["-f", "three-clip", "--rig", "arkit"], speech),
+        "wav jsonl paper vowels on": (["-f", "jsonl", "--preset", "paper", "--rig", "vrm", "--vowels", "on"], speech),
+        "wav csv vowels off": (["-f", "csv", "--rig", "oculus", "--vowels", "off"], speech),
+        "raw jsonl paper vowels on": (["--raw", "s16le", "--sample-rate", "24000", "-f", "jsonl", "--preset", "paper", "--rig", "arkit", "--vowels", "on"], pcm16),
+        "bad vowels": (["--vowels", "1"], speech),
         "wav ffmpeg placeholder": (["-f", "jsonl"], _placeholder(speech, 0xFFFFFFFF)),
         "wav sox placeholder": (["-f", "csv"], _placeholder(speech, 0x7FFFF000)),
         "wav zero placeholder": (["-f", "jsonl", "--rig", "oculus"], _placeholder(speech, 0)),

@@ -107,6 +107,32 @@ def test_vmc_blend_values_then_apply(receiver):
             assert value == pytest.approx(vrm[VMC_SHAPES[name]], abs=1e-7)
 
 
+def test_vmc_follows_vowels_on_under_the_paper_preset(receiver):
+    completed = run_command(
+        ["live", "--osc", f"127.0.0.1:{receiver.port}", "--vmc", "--input", str(SPEECH), "--as-fast-as-possible", "--preset", "paper", "--vowels", "on"]
+    )  # fmt: skip
+    assert completed.returncode == 0, completed.stderr.decode()
+    samples, rate = read_wav(SPEECH)
+    frames = analyze_buffer(samples, rate, causal=True, preset="paper", vowels=True)
+    receiver.close()
+    assert len(receiver.packets) == len(frames)
+    differs = 0
+    for index, packet in enumerate(receiver.packets):
+        values = {VMC_SHAPES[name]: value for _, (name, value) in decode_packet(packet)[:5]}
+        vrm = apply_rig(frames.weights[index], "vrm", frames.vowels[index])
+        fallback = apply_rig(frames.weights[index], "vrm")
+        for expression, value in values.items():
+            assert value == pytest.approx(vrm[expression], abs=1e-7)
+        differs += any(abs(values[e] - fallback[e]) > 1e-3 for e in values)
+    assert differs > len(frames) / 4, "the expressions should follow the vowel weights, not the three-weight fallback"
+
+
+def test_live_refuses_a_bad_vowels_value():
+    completed = run_command(["live", "--osc", "127.0.0.1:9", "--input", str(SPEECH), "--vowels", "yes"])
+    assert completed.returncode == 2
+    assert completed.stderr.decode().splitlines()[0] == 'lipsync-live: --vowels must be one of on, off (got "yes")'
+
+
 def test_stdin_float32_stream(receiver):
     samples, rate = read_wav(SPEECH)
     completed = run_command(

@@ -35,7 +35,7 @@ export interface AnalyzeCommand {
   readonly format: FormatName;
   /** `--rig`; default `paper`. */
   readonly rig: RigName;
-  /** Engine options from `--preset`, `--sensitivity`, `--smoothness`, `--vocal-tract`. */
+  /** Engine options from `--preset`, `--sensitivity`, `--smoothness`, `--vocal-tract`, `--vowels`. */
   readonly engine: LipSyncOptions;
   /** `--extended-shapes`: Rhubarb's extended shapes to use, a subset of `GHX`; default `GHX`. */
   readonly extendedShapes: string;
@@ -63,6 +63,9 @@ export const MAX_CHANNELS = 65535;
 /** What the command line asks for. */
 export type Command = AnalyzeCommand | { readonly command: 'help' } | { readonly command: 'version' };
 
+/** The values of `--vowels`: `on` sets the engine option `vowels` to true, `off` to false. */
+export const VOWELS_VALUES = ['on', 'off'] as const;
+
 /** Default output frames per second, in Hz. */
 export const DEFAULT_FRAME_RATE = 60;
 /** Highest accepted `--frame-rate`, in Hz. */
@@ -71,6 +74,7 @@ export const MAX_FRAME_RATE = 1000;
 /** The `--help` text. */
 export function helpText(defaultJobs: number): string {
   const defaults = PRESETS[DEFAULT_PRESET];
+  const defaultVowels = resolveOptions({ preset: DEFAULT_PRESET }).vowels ? 'on' : 'off';
   return `Usage: lipsync analyze INPUT... [options]
        lipsync analyze - [--raw s16le|f32le --sample-rate HZ [--channels N]] [options]
 
@@ -101,6 +105,10 @@ Analysis (defaults come from the preset)
       --smoothness T      smoothing τ per analysis frame, 0 … 0.999 (${DEFAULT_PRESET} ${defaults.smoothing})
       --vocal-tract G     vocal-tract factor γ, 0.5 … 2, or auto (estimated from the voice; default preset only)
                           (${DEFAULT_PRESET} ${defaults.vocalTract}; paper presets 1, or 0.8 for male voices)
+      --vowels on|off     the five vowel weights a i u e o, which drive the vowel channels of the
+                          vrm, oculus and arkit rigs (${DEFAULT_PRESET} ${defaultVowels}; paper presets off); off: those
+                          channels follow the rig's fixed mix of the three weights (withoutVowels).
+                          The three weights are the same either way
 
 Batch
   -j, --jobs N            threads, ≥ 1: this one and N − 1 workers (default ${defaultJobs}, the number of cores)
@@ -158,6 +166,7 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
         sensitivity: { type: 'string' },
         smoothness: { type: 'string' },
         'vocal-tract': { type: 'string' },
+        vowels: { type: 'string' },
         jobs: { type: 'string', short: 'j' },
         'machine-readable': { type: 'boolean' },
         quiet: { type: 'boolean', short: 'q' },
@@ -204,6 +213,7 @@ export function parseCommandLine(argv: readonly string[], defaultJobs: number): 
   if (sensitivity !== undefined) engine.sensitivity = sensitivity;
   if (smoothing !== undefined) engine.smoothing = smoothing;
   if (vocalTract !== undefined) engine.vocalTract = vocalTract;
+  if (values.vowels !== undefined) engine.vowels = oneOf('vowels', values.vowels, VOWELS_VALUES, 'on') === 'on';
   try {
     resolveOptions(engine);
   } catch (error) {

@@ -5,7 +5,8 @@ import { describe, expect, it, vi } from 'vitest';
 import * as THREE from 'three';
 import { analyzeBuffer, DEFAULT_PRESET, OfflineAnalysis, PRESETS, PRESET_NAMES } from '../../src/core/index.js';
 import { EXPORTERS, FORMAT_NAMES, TrackBuilder } from '../../src/core/formats/index.js';
-import { RIGS, RIG_NAMES } from '../../src/core/rigs.js';
+import { RIGS, RIG_NAMES, evaluateChannel, type RigName } from '../../src/core/rigs.js';
+import type { LipSyncOptions } from '../../src/core/index.js';
 import { readWav } from '../helpers/wav.js';
 import { buildWav } from '../helpers/wav-builder.js';
 import { CLI, runCli, scratchDir } from '../helpers/cli.js';
@@ -89,6 +90,13 @@ describe('lipsync: help, version, usage errors', () => {
       ['analyze', speech44, '--preset', 'paper', '--vocal-tract', 'auto'],
       /--vocal-tract 'auto' needs the default model \(preset "paper" takes a number in \[0.5, 2\]\)/,
     ],
+    [
+      'a --vowels other than on or off',
+      ['analyze', speech44, '--vowels', 'yes'],
+      /--vowels must be one of on, off \(got "yes"\)/,
+    ],
+    ['an upper-case --vowels', ['analyze', speech44, '--vowels', 'ON'], /--vowels must be one of on, off \(got "ON"\)/],
+    ['--vowels without its value', ['analyze', speech44, '--vowels'], /'--vowels <value>' argument missing/],
     ['jobs 0', ['analyze', speech44, '--jobs', '0'], /--jobs must be a whole number/],
     [
       'bad extended shapes',
@@ -420,5 +428,108 @@ describe('analyze --rig vrm (issue 14)', () => {
       rows.filter((r) => Math.max(...r.slice(1)) > 0.3).map((r) => r.slice(1).indexOf(Math.max(...r.slice(1)))),
     );
     expect(leaders.size).toBeGreaterThanOrEqual(3);
+  });
+});
+
+/** The csv the library gives for the fixture: the offline frames of `options`, held at `frameRate`, through `rig`. */
+function libraryCsv(options: LipSyncOptions, rig: RigName, frameRate: number): string {
+  const { sampleRate, samples } = readWav(speech44);
+  const builder = new TrackBuilder(frameRate, 0.5 / sampleRate);
+  for (const frame of analyzeBuffer(samples, sampleRate, options)) builder.add(frame);
+  const track = builder.finish({
+    source: 'speech-44100.wav',
+    duration: samples.length / sampleRate,
+    sampleRate,
+    frameRate,
+    preset: options.preset as string,
+    params: {},
+    generator: 'test',
+  });
+  return [...EXPORTERS.csv.export(track, { rigName: rig, rig: RIGS[rig] })].join('');
+}
+
+function csvRows(text: string): number[][] {
+  return text
+    .trim()
+    .split('\n')
+    .slice(1)
+    .map((line) => line.split(',').map(Number));
+}
+
+describe('analyze --vowels on|off (issue 14)', () => {
+  const csv = (args: string[]): string => {
+    const run = runCli(['analyze', speech44, '-f', 'csv', ...args]);
+    expect(run.status, run.stderr).toBe(0);
+    expect(run.stderr).toBe('');
+    return run.stdout;
+  };
+
+  it('--vowels on drives the vrm expressions from the vowel weights under the paper preset', () => {
+    const on = csv(['--preset', 'paper', '--rig', 'vrm', '--vowels', 'on']);
+    expect(on.split('\n')[0]).toBe('time,aa,ih,ou,ee,oh');
+    expect(on).toBe(libraryCsv({ preset: 'paper', vowels: true }, 'vrm', 60));
+    const rows = csvRows(on);
+    // Every expression moves; "Bob bought a blue balloon…" has few /i/, so ih stays small but not 0.
+    for (let c = 1; c <= 5; c++) expect(Math.max(...rows.map((row) => row[c] as number))).toBeGreaterThan(0);
+    const leading = [1, 2, 3, 4, 5].filter((c) => Math.max(...rows.map((row) => row[c] as number)) > 0.3);
+    expect(leading.length).toBeGreaterThanOrEqual(3);
+    // Without the flag the paper preset writes the linear-mix fallback, which is what --vowels off writes too.
+    const fallback = csv(['--preset', 'paper', '--rig', 'vrm']);
+    expect(csv(['--preset', 'paper', '--rig', 'vrm', '--vowels', 'off'])).toBe(fallback);
+    expect(fallback).toBe(libraryCsv({ preset: 'paper' }, 'vrm', 60));
+    const differing = rows.filter((row, k) => row.join() !== (csvRows(fallback)[k] as number[]).join()).length;
+    expect(differing).toBeGreaterThan(rows.length / 2);
+  });
+
+  it("leaves the three weights as they are: the paper rig's columns are the same with --vowels on or off", () => {
+    for (const preset of ['paper', 'paper-male', DEFAULT_PRESET]) {
+      const json = (extra: string[]): string => {
+        const run = runCli(['analyze', speech44, '--preset', preset, '--frame-rate', '100', ...extra]);
+        expect(run.status, run.stderr).toBe(0);
+        return run.stdout;
+      };
+      const plain = json([]);
+      expect(json(['--vowels', 'on']), preset).toBe(plain);
+      expect(json(['--vowels', 'off']), preset).toBe(plain);
+    }
+  });
+
+  it('--vowels off under the default preset writes the rig fallback: withoutVowels of the three weights', () => {
+    const three = csvRows(csv(['--frame-rate', '100']));
+    for (const rig of ['vrm', 'oculus', 'arkit'] as const) {
+      const off = csv(['--rig', rig, '--frame-rate', '100', '--vowels', 'off']);
+      expect(off).not.toBe(csv(['--rig', rig, '--frame-rate', '100']));
+      expect(off).toBe(libraryCsv({ preset: DEFAULT_PRESET, vowels: false }, rig, 100));
+      // Each channel is its withoutVowels mapping (or the mapping with the vowels at 0) of the paper rig's columns,
+      // within the 4-decimal rounding of both files.
+      const channels = Object.keys(RIGS[rig]);
+      const rows = csvRows(off);
+      expect(rows).toHaveLength(three.length);
+      rows.forEach((row, k) => {
+        const [, kiss, lipsClosed, mouthOpen] = three[k] as number[];
+        channels.forEach((channel, c) => {
+          const mapping = (RIGS[rig] as Record<string, Parameters<typeof evaluateChannel>[0]>)[channel]!;
+          const expected = evaluateChannel(mapping, { kiss: kiss!, lipsClosed: lipsClosed!, mouthOpen: mouthOpen! });
+          expect(Math.abs((row[c + 1] as number) - expected)).toBeLessThanOrEqual(4e-4);
+        });
+      });
+    }
+  });
+
+  it('carries the flag to worker threads: a two-thread batch writes what one input to stdout does', () => {
+    const dir = scratchDir();
+    mkdirSync(join(dir, 'in'));
+    copyFileSync(speech44, join(dir, 'in', 'a.wav'));
+    copyFileSync(speech44, join(dir, 'in', 'b.wav'));
+    for (const args of [
+      ['--preset', 'paper', '--rig', 'oculus', '--vowels', 'on'],
+      ['--rig', 'arkit', '--vowels', 'off'],
+    ]) {
+      const out = join(dir, args.join('_'));
+      const run = runCli(['analyze', join(dir, 'in'), '--out-dir', out, '-f', 'csv', '-j', '2', '-q', ...args]);
+      expect(run.status, run.stderr).toBe(0);
+      const single = csv(args);
+      for (const name of ['a.csv', 'b.csv']) expect(readFileSync(join(out, name), 'utf8')).toBe(single);
+    }
   });
 });

@@ -173,6 +173,8 @@ describe('lipsync analyze - (standard input)', () => {
       ['-f', 'csv'],
       ['-f', 'rhubarb-tsv', '--preset', 'paper'],
       ['-f', 'jsonl', '--frame-rate', '24'],
+      ['-f', 'jsonl', '--preset', 'paper', '--rig', 'vrm', '--vowels', 'on'],
+      ['-f', 'csv', '--rig', 'oculus', '--vowels', 'off'],
     ]) {
       const streamed = runWithStdin(['analyze', '-', '--raw', 's16le', '--sample-rate', rate, ...extra], pcm);
       const file = runCli(['analyze', path, ...extra]);
@@ -354,5 +356,30 @@ describe('-f jsonl', () => {
     const stream = runWithStdin(['analyze', '-', '-f', 'jsonl', '--rig', rig], readFileSync(speechPath));
     expect(file.status, file.stderr).toBe(0);
     expect(stream.stdout).toBe(file.stdout);
+  });
+
+  it.each([
+    ['paper', 'on'],
+    ['default', 'off'],
+  ])('streams the vrm channels of --preset %s --vowels %s as the file gives them', (preset, vowels) => {
+    const args = ['-f', 'jsonl', '--rig', 'vrm', '--preset', preset, '--vowels', vowels];
+    const file = runCli(['analyze', speechPath, ...args]);
+    const stream = runWithStdin(['analyze', '-', ...args], readFileSync(speechPath));
+    expect(file.status, file.stderr).toBe(0);
+    expect(stream.status, stream.stderr).toBe(0);
+    expect(stream.stdout).toBe(file.stdout);
+    // The flag reaches the stream: it differs from the preset's own choice.
+    const other = runWithStdin(
+      ['analyze', '-', '-f', 'jsonl', '--rig', 'vrm', '--preset', preset],
+      readFileSync(speechPath),
+    );
+    expect(other.stdout).not.toBe(stream.stdout);
+  });
+
+  it('refuses a bad --vowels before reading standard input', () => {
+    const run = runWithStdin(['analyze', '-', '--vowels', 'true'], readFileSync(speechPath));
+    expect(run.status).toBe(2);
+    expect(run.stdout).toBe('');
+    expect(run.stderr.split('\n')[0]).toBe('lipsync-live: --vowels must be one of on, off (got "true")');
   });
 });

@@ -2,7 +2,7 @@
 
 Panel: 3D Viewport > Sidebar (N) > Lip Sync. Pick a sound (a file, or a sound strip of the scene's
 sequencer), a mesh with shape keys, a mapping (the paper's three shapes, ARKit, Oculus visemes,
-VRM, or a channel per shape key), a preset and the three parameters, then Bake. Keyframes land on
+VRM, or a channel per shape key), a preset, the three parameters and the vowel weights, then Bake. Keyframes land on
 every scene frame the sound covers, at the scene's frame rate.
 
 The analysis is the ``lipsync_live`` package (bundled in the add-on zip); this file only moves its
@@ -29,11 +29,13 @@ try:
     from .lipsync_live import bake as lipsync_bake
     from .lipsync_live import presets as lipsync_presets
     from .lipsync_live import wav as lipsync_wav
+    from .lipsync_live.options import resolve_options
     from .lipsync_live.errors import LipSyncError
 except ImportError:  # running from a checkout with the package installed in Blender's Python
     from lipsync_live import bake as lipsync_bake
     from lipsync_live import presets as lipsync_presets
     from lipsync_live import wav as lipsync_wav
+    from lipsync_live.options import resolve_options
     from lipsync_live.errors import LipSyncError
 
 MAPPINGS = [
@@ -61,6 +63,7 @@ def _apply_preset(self, context):
     self.vocal_tract_auto = values["vocalTract"] == "auto"
     if not self.vocal_tract_auto:
         self.vocal_tract = values["vocalTract"]
+    self.vowels = resolve_options(preset=self.preset).vowels
 
 
 def _is_mesh_with_shape_keys(self, obj):
@@ -92,6 +95,15 @@ class LIPSYNC_PG_settings(bpy.types.PropertyGroup):
     smoothness: FloatProperty(name="Smoothness", description="Smoothing τ per analysis frame (paper 0.6)", default=_DEFAULTS["smoothing"], min=0, max=0.999)
     vocal_tract_auto: BoolProperty(name="Estimate vocal tract", description="Estimate the vocal-tract factor γ from the voice (default model only; default on)", default=_DEFAULTS["vocalTract"] == "auto")
     vocal_tract: FloatProperty(name="Vocal tract", description="Vocal-tract factor γ when not estimated (paper 1; about 0.8 for male voices)", default=1, min=0.5, max=2)
+    vowels: BoolProperty(
+        name="Vowel weights",
+        description=(
+            "Estimate the five vowel weights a i u e o, which drive the vowel shapes of the VRM, Oculus and ARKit"
+            " mappings (default preset on, paper presets off; off: those shapes follow a fixed mix of the three"
+            " weights). The three weights are the same either way"
+        ),
+        default=resolve_options(preset=lipsync_presets.DEFAULT_PRESET).vowels,
+    )
     replace: BoolProperty(name="Replace existing keys", description="Remove the shape keys' previous animation first", default=True)
     progress: FloatProperty(name="Progress", description="Share of the last bake done, in percent", subtype="PERCENTAGE", min=0, max=100, default=0)
 
@@ -237,6 +249,7 @@ class LIPSYNC_OT_bake(bpy.types.Operator):
             sensitivity=settings.sensitivity,
             smoothing=settings.smoothness,
             vocal_tract="auto" if settings.vocal_tract_auto else settings.vocal_tract,
+            vowels=settings.vowels,
         )
         curves = lipsync_bake.shape_key_curves(track, assignments)
         for done, (name, values) in enumerate(curves.items()):
@@ -300,6 +313,7 @@ class LIPSYNC_PT_panel(bpy.types.Panel):
         row = column.row()
         row.active = not settings.vocal_tract_auto
         row.prop(settings, "vocal_tract")
+        column.prop(settings, "vowels")
         layout.prop(settings, "replace")
         layout.operator(LIPSYNC_OT_bake.bl_idname, icon="SPEAKER")
         if settings.progress >= 100:
