@@ -169,7 +169,10 @@ export class DefaultModel {
     this.formantSpacing = new FormantSpacing(sampleRate / this.fftSize, this.fftSize >> 1);
     this.vocalTract = new VocalTractEstimator();
     this.formants = new FormantTracker(sampleRate, this.fftSize);
-    this.kissFormantReferenceDb = Float64Array.from(DEFAULT_MODEL_TUNING.kissFormantReferenceHz, (hz) => 20 * Math.log10(hz));
+    this.kissFormantReferenceDb = Float64Array.from(
+      DEFAULT_MODEL_TUNING.kissFormantReferenceHz,
+      (hz) => 20 * Math.log10(hz),
+    );
     this.update(options, sampleRate, hopSeconds);
   }
 
