@@ -138,12 +138,14 @@ describe('lipsync analyze: one input to stdout', () => {
       expect(parsed.metadata.duration).toBeCloseTo(pcm.samples.length / pcm.sampleRate, 9);
       expect(parsed.frames).toHaveLength(Math.floor((pcm.samples.length / pcm.sampleRate) * rate) + 1);
       expect(parsed.frames[0]).toEqual([0, 0, 0, 0]);
+      // A track stores its weights as float32 (the Python twin's bytes depend on it), so the 4 decimals written
+      // are those of the float32 value: 0.74275001 is stored as 0.74274999 and written 0.7427.
       frames.forEach((frame, i) => {
         const row = parsed.frames[i + 1] as number[];
         expect(row[0]).toBeCloseTo((i + 1) / rate, 4);
-        expect(row[1]).toBeCloseTo(frame.kiss, 4);
-        expect(row[2]).toBeCloseTo(frame.lipsClosed, 4);
-        expect(row[3]).toBeCloseTo(frame.mouthOpen, 4);
+        expect(row[1]).toBeCloseTo(Math.fround(frame.kiss), 4);
+        expect(row[2]).toBeCloseTo(Math.fround(frame.lipsClosed), 4);
+        expect(row[3]).toBeCloseTo(Math.fround(frame.mouthOpen), 4);
       });
     });
   }
@@ -171,7 +173,9 @@ describe('lipsync analyze: one input to stdout', () => {
       ]);
       const frames = analyzeBuffer(pcm.samples, pcm.sampleRate, { causal });
       expect(parsed.frames).toHaveLength(frames.length + 1);
-      frames.forEach((frame, i) => expect((parsed.frames[i + 1] as number[])[3]).toBeCloseTo(frame.mouthOpen, 4));
+      frames.forEach((frame, i) =>
+        expect((parsed.frames[i + 1] as number[])[3]).toBeCloseTo(Math.fround(frame.mouthOpen), 4),
+      );
     }
     expect(shiftOf(['--preset', 'paper'])).toBeCloseTo(512 / 44100 + 1.5 / 60, 6);
   });
