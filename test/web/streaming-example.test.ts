@@ -1,8 +1,8 @@
 // examples/streaming as a user runs it: its server.mjs (the stand-in voice agent, a real WebSocket) sends the speech
-// fixture; its page, served with the repository's import map (the built dist/ and three.js), plays it into the
+// fixture (twice over); its page, served with the repository's import map (the built dist/ and three.js), plays it into the
 // built-in head, and its Interrupt button stops it. docs/web.md's streaming section shows that main.js verbatim.
 import { spawn, type ChildProcess } from 'node:child_process';
-import { copyFileSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
+import { copyFileSync, mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Browser, Page } from 'playwright-core';
@@ -17,6 +17,22 @@ import {
 
 const EXAMPLE = join(REPO_ROOT, 'examples/streaming');
 const script = join(REPO_ROOT, '.tmp', `streaming-agent-${process.pid}.mjs`);
+const reply = join(REPO_ROOT, '.tmp', `streaming-reply-${process.pid}.wav`);
+
+/**
+ * The speech fixture twice over (8.8 s), as one WAV: Interrupt must land while the reply still plays, and under the
+ * whole suite's load the 4.4 s fixture alone had once played to its end before the click arrived.
+ */
+function writeLongReply(): void {
+  const bytes = readFileSync(join(REPO_ROOT, 'test/fixtures/speech-48000.wav'));
+  const at = bytes.indexOf('data');
+  const size = bytes.readUInt32LE(at + 4);
+  const data = bytes.subarray(at + 8, at + 8 + size);
+  const out = Buffer.concat([bytes.subarray(0, at + 8), data, data]);
+  out.writeUInt32LE(2 * size, at + 4);
+  out.writeUInt32LE(out.length - 8, 4);
+  writeFileSync(reply, out);
+}
 
 describe('docs/web.md streaming section', () => {
   it('shows examples/streaming/main.js verbatim', () => {
@@ -40,7 +56,8 @@ describe('examples/streaming in Chromium, with its server.mjs', () => {
     // the installed one in a copy of the example; next to the example's package.json it would not resolve.
     mkdirSync(join(REPO_ROOT, '.tmp'), { recursive: true });
     copyFileSync(join(EXAMPLE, 'server.mjs'), script);
-    agent = spawn(process.execPath, [script, join(REPO_ROOT, 'test/fixtures/speech-48000.wav'), '0'], {
+    writeLongReply();
+    agent = spawn(process.execPath, [script, reply, '0'], {
       cwd: REPO_ROOT,
       stdio: ['ignore', 'pipe', 'inherit'],
     });
@@ -70,6 +87,7 @@ describe('examples/streaming in Chromium, with its server.mjs', () => {
     await server?.close();
     agent?.kill();
     rmSync(script, { force: true });
+    rmSync(reply, { force: true });
   });
 
   const status = () => page.textContent('#status');
@@ -93,7 +111,8 @@ describe('examples/streaming in Chromium, with its server.mjs', () => {
     await page.waitForFunction(speaking, null, { timeout: 30_000 });
     expect(await peakMouth(1500)).toBeGreaterThan(0.1);
     await page.click('#interrupt');
-    // On a timeout, say what the page showed instead (it failed once under the whole suite's load, unexplained).
+    // On a timeout, say what the page showed instead (under the whole suite's load it once showed "Done.": the
+    // 4.4 s reply had ended before the click, hence the longer reply).
     await page
       .waitForFunction(() => document.querySelector('#status')?.textContent?.startsWith('Interrupted'), null, {
         timeout: 30_000,
