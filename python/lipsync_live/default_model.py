@@ -4,8 +4,9 @@ A noise-floor-tracked, self-normalising version of the paper's band-energy idea.
 16 ms Hann window: band powers in dB (jaw / F1 region, a low and a high band for rounding, a
 fricative band, two F1 bands, a voicing band); a noise floor per band that falls at once and rises
 slowly and a running speech peak that rises at once and decays slowly; a soft speech gate; the
-three weights from level and balances (the rounding balance above a running reference: the median of the
-voice's vowel nuclei, tracked by sign steps); attack/release smoothing in audio time. With gamma ``'auto'``
+three weights from level and balances (kiss: the rounding balance above a running reference, the median of the
+voice's vowel nuclei tracked by sign steps, plus the LPC formants' lowering; the jaw weight: two band balances and
+the vowel stage's openness; a reverberation closure); attack/release smoothing in audio time. With gamma ``'auto'``
 (the default preset's) the vowel frames feed :class:`~lipsync_live.vocal_tract.VocalTractEstimator` and
 the band edges follow its estimate; a number for gamma fixes them.
 
@@ -194,7 +195,7 @@ class DefaultModel:
         how reverberant the input is; the more it is, the more a fall of the jaw band below its maximum of the last
         ``closureDipWindowMs`` closes the mouth (a room's tail would hold it open through a /b/)."""
         t = DEFAULT_MODEL_TUNING
-        if self._last_speech_db == self._last_speech_db and previous_gate >= t["roomFallGate"]:
+        if not math.isnan(self._last_speech_db) and previous_gate >= t["roomFallGate"]:
             fall = ((self._last_speech_db - speech_db) * 0.01) / dt
             self._steepest_fall = js_max(fall, self._steepest_fall - t["roomFallDecayDbPerS"] * dt)
         self._last_speech_db = speech_db

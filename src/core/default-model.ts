@@ -38,7 +38,10 @@ function nextPowerOfTwo(value: number): number {
  *   most of their energy in the jaw band: the mean of the F1 balance and the jaw-over-speech-band balance, blended
  *   half and half with the openness of the vowel stage's mix, which tells which vowel it is) × the
  *   gate × a voicing weight after a pause (the 0.3–0.9 kHz band within 15 dB of its running peak and within 5 dB
- *   of the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not open the jaw);
+ *   of the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not open the jaw) × a
+ *   reverberation closure (in a room, whose tail holds the jaw band up through a /b/, a fall of the jaw band below
+ *   its maximum of the last 50 ms closes the mouth; how reverberant the input is comes from the steepest fall of the
+ *   voice heard so far);
  * - kiss = a rounding score over its span × the gate × a little jaw-band level × a low-F1 weight (an open vowel's
  *   high F1 is no rounding). The score is the low-over-high rounding balance (rounding lowers F2 and F3) above a
  *   running reference (the median balance of the voice's vowel nuclei, which takes away spectral tilt), plus how far
@@ -436,7 +439,7 @@ export class DefaultModel {
    */
   private roomClosure(speechDb: number, openDb: number, previousGate: number, dt: number): number {
     const t = DEFAULT_MODEL_TUNING;
-    if (this.lastSpeechDb === this.lastSpeechDb && previousGate >= t.roomFallGate) {
+    if (!Number.isNaN(this.lastSpeechDb) && previousGate >= t.roomFallGate) {
       const fall = ((this.lastSpeechDb - speechDb) * 0.01) / dt;
       this.steepestFall = Math.max(fall, this.steepestFall - t.roomFallDecayDbPerS * dt);
     }
