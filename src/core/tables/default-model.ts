@@ -104,8 +104,9 @@ export const DEFAULT_MODEL_TABLE = {
   kissFormantReferenceHz: [500, 1500, 2700],
   /**
    * Weights of the F1, F2 and F3 lowering in the rounding score (F2 moves most with rounding; F1 keeps the
-   * open /ɑ/, whose F2 is low, from reading as rounded; F3 is the r-colouring of /ɝ/). Measured on both development
-   * corpora: 0.5–2 for F1, 2–3 for F2, 0.5–1.5 for F3 score within 0.005 of each other.
+   * open /ɑ/, whose F2 is low, from reading as rounded; F3 is the r-colouring of /ɝ/). Measured on four corpora (both
+   * development sets and both committed ones): 1–1.5 for F1, 2–3 for F2, 0.5–1.5 for F3 give a worst-corpus round_auc
+   * within 0.005 of each other.
    */
   kissFormantWeights: [1, 2, 1],
   /**

@@ -19,7 +19,8 @@ export const VOWELS_TABLE = {
   },
   /**
    * Weight of the rounding difference against the formant distance: d² = (ln F1/F1ₚ)² + (ln F2/F2ₚ)² + w·(r − rₚ)².
-   * (A rounding 1 away weighs like a formant 56 % away; 0.1 and 0.3 measured within 0.01 balanced accuracy.)
+   * (A rounding 1 away weighs like a formant 56 % away; 0.1 and 0.3 measured within 0.015 balanced accuracy on both
+   * development corpora.)
    */
   roundingWeight: 0.2,
   /**
