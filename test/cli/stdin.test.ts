@@ -1,9 +1,9 @@
-import { spawn, spawnSync } from 'node:child_process';
+import { spawn } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it, vi } from 'vitest';
 import { RIGS } from '../../src/core/rigs.js';
-import { CLI, HANG_TIMEOUT_MS, runCli, scratchDir } from '../helpers/cli.js';
+import { CLI, HANG_TIMEOUT_MS, runCli, scratchDir, type CliRun } from '../helpers/cli.js';
 import { buildWav } from '../helpers/wav-builder.js';
 import { readWav } from '../helpers/wav.js';
 
@@ -36,24 +36,11 @@ function wavFile(samples: Float32Array, name = 'same.wav'): string {
   return path;
 }
 
-interface StdinRun {
-  status: number | null;
-  stdout: string;
-  stderr: string;
-}
+/** A finished run: exit status and both streams. */
+type StdinRun = CliRun;
 
 /** Runs the command with `input` as its standard input, written at once. */
-function runWithStdin(args: string[], input: Buffer): StdinRun {
-  const result = spawnSync(process.execPath, [CLI, ...args], {
-    input,
-    encoding: 'utf8',
-    timeout: HANG_TIMEOUT_MS,
-    killSignal: 'SIGKILL',
-    maxBuffer: 256 * 1024 * 1024,
-  });
-  if (result.error) throw result.error;
-  return { status: result.status, stdout: result.stdout, stderr: result.stderr };
-}
+const runWithStdin = (args: string[], input: Buffer): StdinRun => runCli(args, { input });
 
 interface PacedRun extends StdinRun {
   /** Pieces written to stdin when the first whole line arrived on stdout (−1: none arrived). */

@@ -1,6 +1,6 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { analyzeBuffer, resolveOptions, type PresetName } from '../../src/core/index.js';
+import { analyzeBuffer, resolveOptions, type LipSyncFrame, type PresetName } from '../../src/core/index.js';
 import {
   applySensitivity,
   paperBandBins,
@@ -27,6 +27,19 @@ const manifest = load('manifest.json') as {
 const tolerances = load('tolerances.json') as Record<string, number>;
 
 const dbOf = (value: number | null) => (value === null ? -Infinity : value);
+
+/** Each frame's five vowel weights (a i u e o) against the expected rows, within the vowels' tolerance. */
+function expectVowels(frames: readonly LipSyncFrame[], expected: ArrayLike<number | null>[]) {
+  frames.forEach((frame, i) => {
+    const v = frame.vowels;
+    expectClose(
+      v ? [v.a, v.i, v.u, v.e, v.o] : [],
+      expected[i] as ArrayLike<number | null>,
+      tolerances['vowels'] as number,
+      `vowels@${i}`,
+    );
+  });
+}
 
 function expectClose(actual: ArrayLike<number>, expected: ArrayLike<number | null>, tolerance: number, stage: string) {
   expect(actual.length, stage).toBe(expected.length);
@@ -72,15 +85,7 @@ describe('test vectors', () => {
       );
     });
     if (isDefault) {
-      frames.forEach((frame, i) => {
-        const v = frame.vowels;
-        expectClose(
-          v ? [v.a, v.i, v.u, v.e, v.o] : [],
-          expected.frames.vowels[i],
-          tolerances['vowels'] as number,
-          `vowels@${i}`,
-        );
-      });
+      expectVowels(frames, expected.frames.vowels);
       for (const spectrum of expected.spectra as { frame: number; powerDb: number[] }[]) {
         const frame = frames[spectrum.frame];
         expectClose(frame?.spectrum as Float64Array, spectrum.powerDb, tolerances['powerDb'] as number, 'powerDb');
@@ -138,15 +143,7 @@ describe('test vectors', () => {
       plain.map((f) => [f.kiss, f.lipsClosed, f.mouthOpen]),
     );
     expect(plain.every((f) => f.vowels === undefined)).toBe(true);
-    frames.forEach((frame, i) => {
-      const v = frame.vowels;
-      expectClose(
-        v ? [v.a, v.i, v.u, v.e, v.o] : [],
-        expected.frames.vowels[i],
-        tolerances['vowels'] as number,
-        `vowels@${i}`,
-      );
-    });
+    expectVowels(frames, expected.frames.vowels);
   });
 
   it.each(manifest.vocalTract)('%s: formant spacing and γ estimate', (file) => {

@@ -22,7 +22,7 @@ function assertBuilt(): void {
 }
 
 /** Runs `node dist/cli/main.js ...args` to completion. */
-export function runCli(args: string[], options: { cwd?: string; input?: string } = {}): CliRun {
+export function runCli(args: string[], options: { cwd?: string; input?: string | Buffer } = {}): CliRun {
   assertBuilt();
   const result = spawnSync(process.execPath, [CLI, ...args], {
     cwd: options.cwd,
