@@ -7,7 +7,7 @@
  *   --out DIR      results folder (default eval/results)
  *   --no-wawa      skip wawa-lipsync in Chromium (it plays every file in real time)
  *   --variants a,b variants to run (default all: orig,44k1,48k,white20,speech20,formants85,formants120,
- *                  and the microphone variants laptop,reverb,talker20,up44k1,up48k, which score only default,
+ *                  and the microphone variants laptop,reverb,talker20,up44k1,up48k,warm20, which score only default,
  *                  default (offline), paper and the volume baseline)
  *   --zero-phase   also score `default (zero-phase)`, a forward-backward alternative to the offline shift
  *   --plot ID      item drawn in the SVG (default: the first item)

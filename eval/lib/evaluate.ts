@@ -25,6 +25,8 @@ import {
   filterCascade,
   laptopMicrophoneFilters,
   LAPTOP_MICROPHONE,
+  leadInFor,
+  LEAD_IN_SECONDS,
   mixSecondTalker,
   resample,
   roomImpulseResponse,
@@ -61,6 +63,7 @@ export const VARIANT_NAMES = [
   'talker20',
   'up44k1',
   'up48k',
+  'warm20',
 ] as const;
 /** One of {@link VARIANT_NAMES}. */
 export type VariantName = (typeof VARIANT_NAMES)[number];
@@ -82,10 +85,11 @@ export const VARIANT_DOC: Readonly<Record<VariantName, string>> = {
   up44k1:
     'only the items below 44.1 kHz (8/16 kHz recordings), resampled to 44100 Hz: what a browser’s 44.1 kHz context makes of them',
   up48k: 'only the items below 44.1 kHz, resampled to 48000 Hz',
+  warm20: `a long session: each item heard after up to ${LEAD_IN_SECONDS} s of the same voice (its other items at the same rate, in corpus order, joined; none for a voice of one item), only the item scored`,
 };
 
-/** The variants of a user's microphone and room (recorded-speech conditions); `--mic-variants` adds them. */
-export const MIC_VARIANTS: readonly VariantName[] = ['laptop', 'reverb', 'talker20', 'up44k1', 'up48k'];
+/** The variants of a user's microphone, room and session (recorded-speech conditions), scored on the core systems only. */
+export const MIC_VARIANTS: readonly VariantName[] = ['laptop', 'reverb', 'talker20', 'up44k1', 'up48k', 'warm20'];
 
 /** Frequency factor of each formant-scaling variant. */
 export const FORMANT_SCALE: Readonly<Partial<Record<VariantName, number>>> = { formants85: 0.85, formants120: 1.2 };
@@ -126,6 +130,12 @@ export function makeVariant(items: readonly CorpusItem[], variant: VariantName):
       samples = filterCascade(samples, laptopMicrophoneFilters(sampleRate));
     } else if (variant === 'reverb') {
       samples = convolve(samples, roomImpulseResponse(sampleRate, ROOM.rt60, seedFor(`${item.id}/${variant}`)));
+    } else if (variant === 'warm20') {
+      const leadIn = leadInFor(items, index);
+      const joined = new Float32Array(leadIn.length + samples.length);
+      joined.set(leadIn, 0);
+      joined.set(samples, leadIn.length);
+      return { ...item, samples: joined, variant, leadInSeconds: leadIn.length / sampleRate };
     } else if (variant === 'talker20') {
       const other = secondTalkerIndex(voices, index);
       if (other !== null) samples = mixSecondTalker(samples, sampleRate, item.labels, items[other] as CorpusItem);

@@ -53,6 +53,12 @@ export interface LabelledItem {
   readonly labels: readonly PhoneInterval[];
   /** The item's phone set. */
   readonly phoneSet: PhoneSet;
+  /**
+   * Seconds of other audio the item's samples begin with (the `warm20` variant), in s; default 0. Systems run over
+   * all of it; their tracks are scored from there on ({@link withoutLeadIn}), against `labels` and `duration`, which
+   * are the item's own.
+   */
+  readonly leadInSeconds?: number;
 }
 
 /** A predicted track: one entry per engine frame, `times` increasing, in s (end of analysed audio). */
@@ -67,6 +73,39 @@ export interface Track {
   readonly mouthOpen: ArrayLike<number>;
   /** Five vowel channels a i u e o, each in [0, 1] (issue 14's vowel-identity score); absent when the system has none. */
   readonly vowels?: Readonly<Record<'a' | 'i' | 'u' | 'e' | 'o', Float64Array>>;
+}
+
+/**
+ * A track computed over an item's lead-in and the item, with its times moved to the item's (t − leadInSeconds) and
+ * the frames more than a second before the item's start dropped (the lag search looks up to 150 ms before it).
+ */
+export function withoutLeadIn(track: Track, leadInSeconds: number): Track {
+  if (!(leadInSeconds > 0)) return track;
+  let first = 0;
+  while (first < track.times.length && (track.times[first] as number) < leadInSeconds - 1) first++;
+  const slice = (values: ArrayLike<number>) =>
+    Float64Array.from({ length: values.length - first }, (_, i) => values[first + i] as number);
+  const vowels = track.vowels;
+  return {
+    times: Float64Array.from(
+      { length: track.times.length - first },
+      (_, i) => (track.times[first + i] as number) - leadInSeconds,
+    ),
+    kiss: slice(track.kiss),
+    lipsClosed: slice(track.lipsClosed),
+    mouthOpen: slice(track.mouthOpen),
+    ...(vowels
+      ? {
+          vowels: {
+            a: slice(vowels.a),
+            i: slice(vowels.i),
+            u: slice(vowels.u),
+            e: slice(vowels.e),
+            o: slice(vowels.o),
+          },
+        }
+      : {}),
+  };
 }
 
 /** Grid step in s (100 Hz). */
@@ -266,6 +305,7 @@ export function scoreItem(
   track: Track,
   targets: Readonly<Record<VisemeClass, VisemeTarget>>,
 ): ItemScore {
+  track = withoutLeadIn(track, item.leadInSeconds ?? 0);
   const grid = gridTargets(item, targets);
   const n = grid.jaw.length;
   const span = n + 2 * MAX_LAG_STEPS;

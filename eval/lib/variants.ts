@@ -380,3 +380,32 @@ export function secondTalkerIndex(voices: readonly string[], index: number): num
   }
   return start === index ? (index + 1) % n : start;
 }
+
+/** Seconds of the same voice heard before the item in the `warm20` variant (at most; less where the voice has less). */
+export const LEAD_IN_SECONDS = 20;
+
+/**
+ * The lead-in of item `index` for the `warm20` variant: the other items of the same voice at the same sample rate,
+ * in corpus order from the next one on (wrapping), joined and cut to `seconds`; empty when the voice has no other
+ * item. It puts the engine in the state a long session reaches (γ, references, floors and peaks adapted to the
+ * voice) before the scored item starts.
+ */
+export function leadInFor(
+  items: readonly { readonly voice: string; readonly sampleRate: number; readonly samples: Float32Array }[],
+  index: number,
+  seconds: number = LEAD_IN_SECONDS,
+): Float32Array {
+  const item = items[index];
+  if (!item) throw new RangeError(`no item ${index}`);
+  const limit = Math.round(seconds * item.sampleRate);
+  const out = new Float32Array(limit);
+  let filled = 0;
+  for (let step = 1; step < items.length && filled < limit; step++) {
+    const other = items[(index + step) % items.length] as (typeof items)[number];
+    if (other.voice !== item.voice || other.sampleRate !== item.sampleRate) continue;
+    const take = Math.min(other.samples.length, limit - filled);
+    out.set(other.samples.subarray(0, take), filled);
+    filled += take;
+  }
+  return out.subarray(0, filled);
+}

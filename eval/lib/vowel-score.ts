@@ -9,7 +9,15 @@
  * {@link VOWEL_SILENT_LIMIT} counts as wrong. Reported: accuracy, balanced accuracy (mean recall over the
  * classes that occur) and the confusion matrix.
  */
-import { GRID_OFFSET_S, GRID_STEP_S, holdOnGrid, type LabelledItem, type PhoneInterval, type Track } from './score.js';
+import {
+  GRID_OFFSET_S,
+  GRID_STEP_S,
+  holdOnGrid,
+  withoutLeadIn,
+  type LabelledItem,
+  type PhoneInterval,
+  type Track,
+} from './score.js';
 
 /** The five vowel classes, in the order of the channels (VRM `aa ih ou ee oh`). */
 export const VOWEL_CLASSES = ['a', 'i', 'u', 'e', 'o'] as const;
@@ -132,6 +140,7 @@ export function predictVowel(means: readonly number[]): VowelPrediction {
  * @throws Error when the track has no `vowels`.
  */
 export function scoreVowelItem(item: VowelLabelledItem, track: Track): VowelSegment[] {
+  track = withoutLeadIn(track, item.leadInSeconds ?? 0);
   const vowels = track.vowels;
   if (!vowels) throw new Error(`lipsync-live: the track of ${item.id} has no vowel channels`);
   const table = VOWEL_IDENTITY_PHONES[item.phoneSetName];

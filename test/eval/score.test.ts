@@ -8,6 +8,7 @@ import {
   pearson,
   poolScores,
   scoreItem,
+  withoutLeadIn,
   type LabelledItem,
   type PhoneInterval,
   type Track,
@@ -182,5 +183,35 @@ describe('poolScores', () => {
     expect(pooled.openR).toBeCloseTo((a.openR * 2 + b.openR * 1.5) / 3.5, 12);
     expect(pooled.bestLagMs).toBe(50);
     expect(pooled.closureRate).toBeCloseTo((a.closureHits + b.closureHits) / (a.closureTotal + b.closureTotal), 12);
+  });
+});
+
+describe('lead-in (warm20)', () => {
+  it('scores a track computed over a lead-in exactly as the item’s own track', () => {
+    const own = targetTrack(ITEM, 0.02);
+    const leadIn = 3.2;
+    // Before the item: one second of frames the scorer may look at (the lag search) and more it must drop.
+    const before = Float64Array.from({ length: 320 }, (_, k) => 0.005 + 0.01 * k);
+    const junk = new Float64Array(before.length).fill(0.9);
+    const join = (a: ArrayLike<number>, b: ArrayLike<number>) =>
+      Float64Array.from([...Array.from(a), ...Array.from(b)]);
+    const shifted: Track = {
+      times: join(
+        before,
+        Float64Array.from(own.times, (t) => t + leadIn),
+      ),
+      kiss: join(junk, own.kiss),
+      lipsClosed: join(junk, own.lipsClosed),
+      mouthOpen: join(new Float64Array(before.length), own.mouthOpen),
+    };
+    const cut = withoutLeadIn(shifted, leadIn);
+    expect(cut.times[0]).toBeCloseTo(before[220]! - leadIn, 9);
+    const plain = scoreItem(ITEM, own, TARGETS);
+    const warm = scoreItem({ ...ITEM, leadInSeconds: leadIn }, shifted, TARGETS);
+    expect(warm.openR).toBeCloseTo(plain.openR, 9);
+    expect(warm.bestLagMs).toBe(plain.bestLagMs);
+    expect(warm.roundAuc).toBeCloseTo(plain.roundAuc as number, 9);
+    expect(warm.closureRate).toBe(plain.closureRate);
+    expect(withoutLeadIn(own, 0)).toBe(own);
   });
 });

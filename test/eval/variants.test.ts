@@ -3,6 +3,7 @@ import {
   convolve,
   filterCascade,
   laptopMicrophoneFilters,
+  leadInFor,
   mixSecondTalker,
   responseDb,
   reverberationTime,
@@ -162,5 +163,36 @@ describe('makeVariant for the microphone variants', () => {
       expect(makeVariant(items, variant)).toEqual(out);
     }
     expect(MIC_VARIANTS.every((v) => VARIANT_DOC[v].length > 0)).toBe(true);
+  });
+});
+
+describe('warm20: a long session before the item', () => {
+  it('joins the other items of the same voice and rate, from the next one on, cut to the lead-in length', () => {
+    const voiceItems = [
+      item('a', 'v1', 8000, 300),
+      item('b', 'v2', 8000, 400),
+      item('c', 'v1', 8000, 500),
+      item('d', 'v1', 16000, 600),
+    ];
+    const leadIn = leadInFor(voiceItems, 0, 1.5);
+    expect(leadIn).toHaveLength(8000);
+    expect(Array.from(leadIn)).toEqual(Array.from((voiceItems[2] as CorpusItem).samples));
+    expect(leadInFor(voiceItems, 2, 1.5)).toEqual((voiceItems[0] as CorpusItem).samples);
+    expect(leadInFor(voiceItems, 1, 20)).toHaveLength(0);
+    expect(leadInFor([item('a', 'v1', 8000, 300), item('b', 'v1', 8000, 400)], 0, 0.25)).toHaveLength(2000);
+  });
+
+  it('puts the lead-in before the item’s own samples and says how long it is; labels and duration stay the item’s', () => {
+    const voiceItems = [item('a', 'v1', 8000, 300), item('b', 'v1', 8000, 400), item('c', 'v2', 8000, 500)];
+    const out = makeVariant(voiceItems, 'warm20');
+    const first = out[0] as CorpusItem;
+    expect(first.leadInSeconds).toBe(1);
+    expect(first.samples).toHaveLength(16000);
+    expect(Array.from(first.samples.subarray(8000))).toEqual(Array.from((voiceItems[0] as CorpusItem).samples));
+    expect(Array.from(first.samples.subarray(0, 8000))).toEqual(Array.from((voiceItems[1] as CorpusItem).samples));
+    expect(first.labels).toEqual((voiceItems[0] as CorpusItem).labels);
+    expect(first.duration).toBe(1);
+    expect((out[2] as CorpusItem).leadInSeconds).toBe(0);
+    expect(MIC_VARIANTS).toContain('warm20');
   });
 });

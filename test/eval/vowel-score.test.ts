@@ -155,6 +155,31 @@ describe('scoreVowelItem', () => {
     expect(segments.map((s) => s.predicted)).toEqual(['none', 'none', 'u']);
   });
 
+  it('scores an item heard after a lead-in (warm20) from the item’s start on', () => {
+    // 2 s of lead-in showing /u/ everywhere, then the item's track as above (u from 0.5 s on).
+    const item = oneHotTrack(1, (t) => (t < 0.5 ? null : 'u'));
+    const lead = oneHotTrack(2, () => 'u');
+    const join = (a: ArrayLike<number>, b: ArrayLike<number>) =>
+      Float64Array.from([...Array.from(a), ...Array.from(b)]);
+    const vowels = Object.fromEntries(VOWEL_CLASSES.map((c) => [c, join(lead.vowels![c], item.vowels![c])])) as Record<
+      VowelClass,
+      Float64Array
+    >;
+    const zeros = new Float64Array(300);
+    const track = {
+      times: join(
+        lead.times,
+        Float64Array.from(item.times, (t) => t + 2),
+      ),
+      kiss: zeros,
+      lipsClosed: zeros,
+      mouthOpen: zeros,
+      vowels,
+    };
+    const segments = scoreVowelItem({ ...ITEM, leadInSeconds: 2 }, track);
+    expect(segments.map((s) => s.predicted)).toEqual(['none', 'none', 'u']);
+  });
+
   it('refuses a track without vowel channels', () => {
     const { vowels: _vowels, ...plain } = oneHotTrack(1, () => 'a');
     void _vowels;
