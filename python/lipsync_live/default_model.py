@@ -284,9 +284,12 @@ class DefaultModel:
                 _clamp01((rounding_score - t["roundStartDb"]) / t["roundSpanDb"]) * gate * voiced_vowel * low_f1
             )
             vowel_nucleus = gate >= t["vowelGate"] and open_level >= t["vowelLevel"]
-            # The reference walks towards the median balance of the voice's vowel nuclei (most of them unrounded).
+            # The reference walks towards the median balance of the voice's vowel nuclei (most of them unrounded), but
+            # never above where it starts: a bright microphone lowers every vowel's balance (which would hide every
+            # kiss), while the median rises with the rounded vowels heard and with a dark voice.
             if vowel_nucleus:
-                self.round_reference += (1 if rounding > self.round_reference else -1) * t["roundAdaptDbPerS"] * dt
+                step = (1 if rounding > self.round_reference else -1) * t["roundAdaptDbPerS"] * dt
+                self.round_reference = min(t["roundReferenceDb"], self.round_reference + step)
 
             self.since_measured += dt
             settled = self.measured_seconds >= t["gammaSettleSeconds"]

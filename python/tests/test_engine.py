@@ -129,3 +129,35 @@ def test_options_that_do_not_apply_to_the_default_model_are_refused(options, nam
     default = LipSyncEngine(44100)
     default.set_options(sensitivity=0.6)
     assert default.options.sensitivity == 0.6
+
+
+def test_the_rounding_reference_never_rises_above_its_start():
+    """A dark /u/ said for 8 s keeps its kiss (as in TypeScript's default-model test): the running median of the
+    vowels' rounding balance lies far above the reference's start, and following it would fade the kiss."""
+    fs, segment = 16000, 0.4
+    state, noise = 3, []
+    for _ in range(fs * 8):
+        state = (state * 1664525 + 1013904223) % 2**32
+        noise.append(1e-4 * (state / 2**31 - 1))
+    flat = np.array(noise)
+    n = np.arange(flat.size)
+    for s in range(int(8 / segment)):
+        start, end = round(s * segment * fs), min(flat.size, round((s + 0.7) * segment * fs))
+        for h in range(1, 47):
+            f = h * 150
+            gain = sum(1 / (1 + ((f - formant) / 100) ** 2) for formant in (300, 700, 2500)) / h
+            flat[start:end] += 0.1 * gain * np.sin(2 * np.pi * f * n[start:end] / fs)
+    pole = np.exp(-2 * np.pi * 500 / fs)
+    dark, level = np.empty_like(flat), 0.0
+    for i, x in enumerate(flat):
+        level = (1 - pole) * x + pole * level
+        dark[i] = 3 * level
+    frames = analyze_buffer(dark.astype(np.float32), fs)
+
+    def kiss_between(lo, hi):
+        inside = [f.kiss for f in frames if lo < f.time < hi and 0.05 < (f.time - 0.05) % segment < 0.25]
+        return sum(inside) / len(inside)
+
+    early = kiss_between(1, 2)
+    assert early > 0.6
+    assert kiss_between(7, 8) > 0.95 * early

@@ -352,8 +352,13 @@ export class DefaultModel {
     const roundingScore = rounding - this.roundReference + formantLowering;
     const kissTarget = clamp01((roundingScore - t.roundStartDb) / t.roundSpanDb) * gate * voicedVowel * lowF1;
     const vowelNucleus = gate >= t.vowelGate && openLevel >= t.vowelLevel;
-    // The reference walks towards the median balance of the voice's vowel nuclei (most of them unrounded).
-    if (vowelNucleus) this.roundReference += (rounding > this.roundReference ? 1 : -1) * t.roundAdaptDbPerS * dt;
+    // The reference walks towards the median balance of the voice's vowel nuclei (most of them unrounded), but never
+    // above where it starts: a bright microphone lowers every vowel's balance, which would hide every kiss, while the
+    // median rises with the rounded vowels heard and with a dark voice, neither of which should lower the kiss.
+    if (vowelNucleus) {
+      const step = (rounding > this.roundReference ? 1 : -1) * t.roundAdaptDbPerS * dt;
+      this.roundReference = Math.min(t.roundReferenceDb, this.roundReference + step);
+    }
 
     this.sinceMeasured += dt;
     const settled = this.measuredSeconds >= t.gammaSettleSeconds;

@@ -122,6 +122,38 @@ describe('the default preset', () => {
     }
   });
 
+  it('keeps rounding a voice that only says rounded vowels (the rounding reference never rises above its start)', () => {
+    // 8 s of a dark /u/ (0.28 s, then 0.12 s of faint noise; −6 dB/octave above 500 Hz): the running median of the
+    // vowels' rounding balance is this /u/'s own, far above the start; following it would fade the kiss (to about
+    // half of its start within the 8 s, measured).
+    const fs = 16000;
+    const segment = 0.4;
+    const flat = noise(fs * 8, 1e-4, 3);
+    for (let s = 0; s * segment < 8; s++) {
+      const end = Math.min(flat.length, Math.round((s + 0.7) * segment * fs));
+      for (let h = 1; h * 150 < 7000; h++) {
+        const f = h * 150;
+        const gain = [300, 700, 2500].reduce((g, formant) => g + 1 / (1 + ((f - formant) / 100) ** 2), 0) / h;
+        for (let i = Math.round(s * segment * fs); i < end; i++)
+          flat[i] = (flat[i] as number) + 0.1 * gain * Math.sin((2 * Math.PI * f * i) / fs);
+      }
+    }
+    const pole = Math.exp((-2 * Math.PI * 500) / fs);
+    let state = 0;
+    const input = flat.map((x) => 3 * (state = (1 - pole) * x + pole * state));
+    const frames = analyzeBuffer(input, fs);
+    const kissBetween = (from: number, to: number) => {
+      const inside = frames.filter((f) => {
+        const at = (f.time - 0.05) % segment;
+        return f.time > from && f.time < to && at > 0.05 && at < 0.25;
+      });
+      return inside.reduce((sum, f) => sum + f.kiss, 0) / inside.length;
+    };
+    const early = kissBetween(1, 2);
+    expect(early).toBeGreaterThan(0.6);
+    expect(kissBetween(7, 8)).toBeGreaterThan(0.95 * early);
+  });
+
   it('maps a quiet and a loud input to the same mouth (automatic level)', () => {
     const times = grid(4.3);
     const reference = holdAt(analyzeBuffer(speech.samples, 48000), times, 'mouthOpen');

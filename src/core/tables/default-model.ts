@@ -79,14 +79,18 @@ export const DEFAULT_MODEL_TABLE = {
   /** SNR over the noise floor where the speech gate is fully open, in dB. */
   gateHighDb: 14,
   /**
-   * The voice's reference rounding balance before any vowel is heard, in dB (low band over high band; about the
-   * median of the vowel nuclei of the synthetic voices and of a telephone voice).
+   * The voice's reference rounding balance before any vowel is heard, and the highest it goes, in dB (low band over
+   * high band; about the median of the vowel nuclei of the synthetic voices and of a telephone voice).
    */
   roundReferenceDb: 20,
   /**
    * How fast the reference follows the median of the vowel nuclei's rounding balance, in dB per s of vowel
-   * nuclei (a sign step per frame: up when the frame's balance is above it, down when below). It takes away
-   * the voice's and the microphone's spectral tilt, which shifts the balance of every vowel alike.
+   * nuclei (a sign step per frame: up when the frame's balance is above it, down when below), never above
+   * `roundReferenceDb`. It takes away a bright microphone's tilt, which lowers the balance of every vowel alike.
+   * Capped, because the median also rises with the rounded vowels heard and with a dark voice: after 20 s of the
+   * same voice (eval variant `warm20`, live) the uncapped median had lowered round_auc on corpus-dev 0.842 → 0.802
+   * and vowel balanced accuracy on corpus-real-dev 0.697 → 0.669; capped 0.811 and 0.689 (fresh items 0.841, 0.691),
+   * while a bright tilt keeps the adaptation's gain (corpus-real-dev, warm: 0.741 fixed, 0.792 capped).
    */
   roundAdaptDbPerS: 10,
   /** Rounding balance above the reference where kiss starts, in dB. */
