@@ -12,14 +12,17 @@
  *    (how far apart voices and microphones put the same vowels).
  *
  * Options: --corpus DIR (repeatable; default eval/corpus), --variants orig,dark,bright,tel (default orig,dark,bright),
- * --no-cue (skip report 2). `TUNE='{"key":value}'` overrides DEFAULT_MODEL_TUNING for an experiment.
+ * --warm (each tilted item heard after up to 20 s of the same tilted voice, as `npm run eval`'s `warm20`: a long
+ * session), --no-cue (skip report 2). `TUNE='{"key":value}'` overrides DEFAULT_MODEL_TUNING for an experiment.
  */
 import { fileURLToPath } from 'node:url';
 import { DEFAULT_MODEL_TUNING } from '../src/core/default-model.js';
 import { RealFft } from '../src/core/fft.js';
 import { loadCorpus, readVisemeTable, type CorpusItem } from './lib/corpus.js';
 import { engineRun } from './lib/systems.js';
-import { auc, gridLength, gridTime, poolScores, scoreItem, type ItemScore } from './lib/score.js';
+import { auc, gridLength, gridTime, poolScores, scoreItem, type ItemScore, type Track } from './lib/score.js';
+import { makeVariant } from './lib/evaluate.js';
+import { poolVowelSegments, scoreVowelItem, type VowelSegment } from './lib/vowel-score.js';
 import { resample } from './lib/variants.js';
 
 const EVAL_DIR = fileURLToPath(new URL('.', import.meta.url));
@@ -29,11 +32,14 @@ const args = process.argv.slice(2);
 const corpora: string[] = [];
 let variants = ['orig', 'dark', 'bright'];
 let cue = true;
+let warm = false;
 for (let i = 0; i < args.length; i++) {
   if (args[i] === '--corpus') corpora.push(args[++i] as string);
   else if (args[i] === '--variants') variants = (args[++i] as string).split(',');
   else if (args[i] === '--no-cue') cue = false;
-  else throw new Error(`lipsync-live: unknown option ${args[i]} (known: --corpus DIR, --variants LIST, --no-cue)`);
+  else if (args[i] === '--warm') warm = true;
+  else
+    throw new Error(`lipsync-live: unknown option ${args[i]} (known: --corpus DIR, --variants LIST, --warm, --no-cue)`);
 }
 if (!corpora.length) corpora.push(`${EVAL_DIR}corpus`);
 const visemes = readVisemeTable(`${EVAL_DIR}visemes.json`);
@@ -66,22 +72,26 @@ const f2 = (v: number | null) => (v === null ? '–' : v.toFixed(2));
 for (const dir of corpora) {
   const corpus = loadCorpus(dir, visemes);
   console.log(`\n## ${dir}: default per group\n`);
-  console.log('| variant | group | items | open_r | lag | round_auc | closure | rest | jitter |');
-  console.log('|---|---|---|---|---|---|---|---|---|');
+  console.log('| variant | group | items | open_r | lag | round_auc | closure | rest | jitter | vowel balanced |');
+  console.log('|---|---|---|---|---|---|---|---|---|---|');
   for (const variant of variants) {
-    const items = corpus.items.map((item) => variantOf(item, variant));
-    const scores = items.map((item) =>
-      scoreItem(item, engineRun(item, { preset: 'default' }).track, corpus.visemes.targets),
-    );
-    const groups = new Map<string, ItemScore[]>([['all', scores]]);
+    const tilted = corpus.items.map((item) => variantOf(item, variant));
+    // --warm: each tilted item after up to 20 s of the same tilted voice, as `npm run eval`'s warm20.
+    const items = warm ? makeVariant(tilted, 'warm20') : tilted;
+    const tracks = items.map((item) => engineRun(item, { preset: 'default' }).track);
+    const scores = items.map((item, i) => scoreItem(item, tracks[i] as Track, corpus.visemes.targets));
+    const vowels = items.map((item, i) => scoreVowelItem(item, tracks[i] as Track));
+    const groups = new Map<string, number[]>([['all', items.map((_, i) => i)]]);
     items.forEach((item, i) => {
-      for (const key of groupsOf(item)) (groups.get(key) ?? groups.set(key, []).get(key)!).push(scores[i] as ItemScore);
+      for (const key of groupsOf(item)) (groups.get(key) ?? groups.set(key, []).get(key)!).push(i);
     });
     const rank = (key: string) => (key === 'all' ? 0 : key.startsWith('sex') ? 1 : key.startsWith('voice') ? 3 : 2);
-    for (const [key, group] of [...groups].sort((a, b) => rank(a[0]) - rank(b[0]) || a[0].localeCompare(b[0]))) {
-      const p = poolScores(group);
+    for (const [key, members] of [...groups].sort((a, b) => rank(a[0]) - rank(b[0]) || a[0].localeCompare(b[0]))) {
+      const p = poolScores(members.map((i) => scores[i] as ItemScore));
+      const segments = members.flatMap((i) => vowels[i] as VowelSegment[]);
+      const balanced = segments.length ? poolVowelSegments(segments).balancedAccuracy : null;
       console.log(
-        `| ${variant} | ${key} | ${group.length} | ${f2(p.openR)} | ${p.bestLagMs > 0 ? '+' : ''}${p.bestLagMs} ms | ${f2(p.roundAuc)} | ${f2(p.closureRate)} | ${f2(p.restRate)} | ${f2(p.jitter)} |`,
+        `| ${variant}${warm ? ' (warm)' : ''} | ${key} | ${members.length} | ${f2(p.openR)} | ${p.bestLagMs > 0 ? '+' : ''}${p.bestLagMs} ms | ${f2(p.roundAuc)} | ${f2(p.closureRate)} | ${f2(p.restRate)} | ${f2(p.jitter)} | ${f2(balanced)} |`,
       );
     }
   }
