@@ -37,6 +37,10 @@ REFERENCE_FORMANT_SPACING_HZ = VOCAL_TRACT_ESTIMATION["speedOfSoundCmPerS"] / (
 )
 
 
+#: Running sums of the autocorrelation (its columns are padded with zeros to a multiple of this).
+_LANES = 4
+
+
 def _minus_log(value: float) -> float:
     # -Math.log(value): +inf at 0 and NaN below, where math.log raises.
     if value > 0:
@@ -71,19 +75,35 @@ class FormantSpacing:
         # low-passed at top * bin_hz and sampled at twice that rate: LPC on them models only the formant region.
         self._effective_rate = 2 * top * bin_hz
         pre = e["preEmphasis"]
-        cosines = np.empty((order + 1, top + 1))
+        # cos(pi (top - k) m / top) = (-1)^m cos(pi k m / top): bins k and top - k share a cosine, added for even
+        # lags and subtracted for odd ones, which halves the products of the autocorrelation.
+        columns = (top >> 1) + 1
+        # Zero columns up to a multiple of _LANES: the sums run in _LANES interleaved parts, as in TypeScript.
+        padded = -(-columns // _LANES) * _LANES
+        cosines = np.zeros((order + 1, padded))
         emphasis = np.empty(top + 1)
         for k in range(top + 1):
             omega = (math.pi * k) / top
             endpoint = 0.5 if k in (0, top) else 1
             emphasis[k] = endpoint * (1 + pre * pre - 2 * pre * math.cos(omega))
-            for m in range(order + 1):
-                cosines[m, k] = math.cos(omega * m)
+            if k < columns:
+                for m in range(order + 1):
+                    cosines[m, k] = math.cos(omega * m)
         self._cosines = cosines
         self._emphasis = emphasis
+        # The partner of each column, top - k (the middle bin of an even top is its own partner).
+        self._columns = columns
+        self._low_bins = np.arange(columns)
+        self._high_bins = top - self._low_bins
+        self._middle = columns - 1 if 2 * (columns - 1) == top else None
+        self._odd_lags = (np.arange(order + 1) & 1).astype(bool)
+        self._folds = np.zeros((order + 1, padded))
         points = e["envelopePoints"]
-        envelope_cos = np.empty((points + 1, order + 1))
-        for j in range(points + 1):
+        # Only points 0 ... points/2 are summed: cos(pi (points - j) m / points) = (-1)^m cos(pi j m / points) mirrors
+        # the rest.
+        half = points >> 1
+        envelope_cos = np.empty((half + 1, order + 1))
+        for j in range(half + 1):
             for m in range(order + 1):
                 envelope_cos[j, m] = math.cos((math.pi * j * m) / points)
         self._envelope_cos = envelope_cos
@@ -99,7 +119,19 @@ class FormantSpacing:
         order = self.order
         top = self.top_bin
         weighted = np.asarray(power[: top + 1], dtype=np.float64) * self._emphasis
-        r = np.cumsum(weighted * self._cosines, axis=1)[:, -1].tolist()
+        # Folded as in TypeScript: column k < top - k holds the pair's sum (even lags) and difference (odd lags).
+        low = weighted[self._low_bins]
+        high = weighted[self._high_bins]
+        even_fold = low + high
+        odd_fold = low - high
+        if self._middle is not None:
+            even_fold[self._middle] = odd_fold[self._middle] = low[self._middle]
+        folds = self._folds
+        folds[:, : self._columns] = np.where(self._odd_lags[:, None], odd_fold, even_fold)
+        # Four running sums over the columns k = 0, 1, 2, 3 mod 4, each left to right, then (s0 + s1) + (s2 + s3).
+        terms = (folds * self._cosines).reshape(order + 1, -1, _LANES)
+        lanes = np.cumsum(terms, axis=1)[:, -1, :]
+        r = ((lanes[:, 0] + lanes[:, 1]) + (lanes[:, 2] + lanes[:, 3])).tolist()
         r0 = r[0]
         if not (r0 > 0) or not math.isfinite(r0):
             return math.nan
@@ -129,11 +161,15 @@ class FormantSpacing:
             for i in range(order + 1 - m):
                 total += a[i] * a[i + m]
             twice[m] = 2 * total
+        # Even and odd lags summed apart, left to right (the even sum from c0), up to the middle point; the points
+        # above are the difference of their mirror point's two sums.
         terms = np.array(twice) * self._envelope_cos
         terms[:, 0] = c0
-        gains = np.cumsum(terms, axis=1)[:, -1].tolist()
-        envelope = [_minus_log(value) for value in gains]
+        even = np.cumsum(terms[:, 0::2], axis=1)[:, -1]
+        odd = np.cumsum(terms[:, 1::2], axis=1)[:, -1]
         points = e["envelopePoints"]
+        gains = (even + odd).tolist() + (even - odd)[points - (points >> 1) - 1 :: -1].tolist()
+        envelope = [_minus_log(value) for value in gains]
         hz_per_point = self._effective_rate / 2 / points
         found = 0
         # Peaks of this frame: copied to `formants` only when there are three.

@@ -17,6 +17,9 @@ export const VOCAL_TRACT_ESTIMATION: typeof VOCAL_TRACT_TABLE = VOCAL_TRACT_TABL
 export const REFERENCE_FORMANT_SPACING_HZ =
   VOCAL_TRACT_ESTIMATION.speedOfSoundCmPerS / (2 * VOCAL_TRACT_ESTIMATION.referenceLengthCm);
 
+/** Running sums of the autocorrelation (its columns are padded with zeros to a multiple of this). */
+const LANES = 4;
+
 /** 1 + a margin far above the rounding of Math.log, so that no peak of −ln |A|² is missed by testing |A|² first. */
 const NEAR_MINIMUM = 1 + 1e-9;
 
@@ -32,14 +35,22 @@ export class FormantSpacing {
   // Peaks of the frame being measured: copied to `formants` only when there are three.
   private readonly peaks = new Float64Array(3);
   private readonly effectiveRate: number;
+  /**
+   * Columns of the folded autocorrelation: the bin pairs (k, top − k), the middle bin when top is even, and zeros up
+   * to a multiple of {@link LANES}.
+   */
+  private readonly foldedColumns: number;
   private readonly cosines: Float64Array;
   private readonly emphasis: Float64Array;
+  private readonly evenFold: Float64Array;
+  private readonly oddFold: Float64Array;
   private readonly envelopeCos: Float64Array;
+  // The envelope's even-lag and odd-lag sums at points 0 … points/2; the points above are their mirror images.
+  private readonly evenEnvelope: Float64Array;
+  private readonly oddEnvelope: Float64Array;
   private readonly twiceLagProducts: Float64Array;
   private readonly autocorrelation: Float64Array;
-  private readonly weighted: Float64Array;
   private readonly predictor: Float64Array;
-  private readonly previous: Float64Array;
   private readonly gains: Float64Array;
   /** LPC order in use. */
   readonly order: number;
@@ -64,36 +75,60 @@ export class FormantSpacing {
     // Bins 0 … top of a power spectrum are, by Wiener–Khinchin, the autocorrelation of the signal low-passed
     // at top·binHz and sampled at twice that rate: LPC on them models only the formant region.
     this.effectiveRate = 2 * top * binHz;
-    this.cosines = new Float64Array((order + 1) * (top + 1));
+    // cos(π(top − k)m/top) = (−1)^m·cos(πkm/top): bins k and top − k share a cosine, added for even lags and
+    // subtracted for odd ones, which halves the products of the autocorrelation.
+    const columns = (top >> 1) + 1;
+    const padded = (this.foldedColumns = Math.ceil(columns / LANES) * LANES);
+    this.cosines = new Float64Array((order + 1) * padded);
     this.emphasis = new Float64Array(top + 1);
     for (let k = 0; k <= top; k++) {
       const omega = (Math.PI * k) / top;
       const endpoint = k === 0 || k === top ? 0.5 : 1;
       this.emphasis[k] = endpoint * (1 + e.preEmphasis * e.preEmphasis - 2 * e.preEmphasis * Math.cos(omega));
-      for (let m = 0; m <= order; m++) this.cosines[m * (top + 1) + k] = Math.cos(omega * m);
+      if (k < columns) for (let m = 0; m <= order; m++) this.cosines[m * padded + k] = Math.cos(omega * m);
     }
+    this.evenFold = new Float64Array(padded);
+    this.oddFold = new Float64Array(padded);
     const points = e.envelopePoints;
-    this.envelopeCos = new Float64Array((points + 1) * (order + 1));
-    for (let j = 0; j <= points; j++) {
+    // Only points 0 … points/2 are summed: cos(π(points − j)m/points) = (−1)^m·cos(πjm/points) mirrors the rest.
+    const half = points >> 1;
+    this.envelopeCos = new Float64Array((half + 1) * (order + 1));
+    for (let j = 0; j <= half; j++) {
       for (let m = 0; m <= order; m++) this.envelopeCos[j * (order + 1) + m] = Math.cos((Math.PI * j * m) / points);
     }
+    this.evenEnvelope = new Float64Array(half + 1);
+    this.oddEnvelope = new Float64Array(half + 1);
     this.twiceLagProducts = new Float64Array(order + 1);
     this.autocorrelation = new Float64Array(order + 1);
-    this.weighted = new Float64Array(top + 1);
     this.predictor = new Float64Array(order + 1);
-    this.previous = new Float64Array(order + 1);
     this.gains = new Float64Array(points + 1);
   }
 
-  /** |A|² at envelope point `j` from c0 and the doubled lag products of the predictor. */
+  /**
+   * |A|² at envelope point `j` from c0 and the doubled lag products of the predictor: the sum of its even-lag and
+   * odd-lag parts up to the middle point, their difference at the mirror point above it (whose parts are kept, so the
+   * points must be asked for in increasing order).
+   */
   private envelopeAt(j: number, c0: number): number {
+    const points = VOCAL_TRACT_ESTIMATION.envelopePoints;
+    if (2 * j > points) {
+      const mirror = points - j;
+      return (this.evenEnvelope[mirror] as number) - (this.oddEnvelope[mirror] as number);
+    }
     const order = this.order;
     const row = j * (order + 1);
     const twice = this.twiceLagProducts;
     const cosines = this.envelopeCos;
-    let value = c0;
-    for (let m = 1; m <= order; m++) value += (twice[m] as number) * (cosines[row + m] as number);
-    return value;
+    let even = c0;
+    let odd = (twice[1] as number) * (cosines[row + 1] as number);
+    for (let m = 2; m < order; m += 2) {
+      even += (twice[m] as number) * (cosines[row + m] as number);
+      odd += (twice[m + 1] as number) * (cosines[row + m + 1] as number);
+    }
+    if ((order & 1) === 0) even += (twice[order] as number) * (cosines[row + order] as number);
+    this.evenEnvelope[j] = even;
+    this.oddEnvelope[j] = odd;
+    return even + odd;
   }
 
   /**
@@ -107,21 +142,44 @@ export class FormantSpacing {
     const order = this.order;
     const top = this.topBin;
     const r = this.autocorrelation;
-    const weighted = this.weighted;
     const emphasis = this.emphasis;
     const cosines = this.cosines;
-    for (let k = 0; k <= top; k++) weighted[k] = (power[k] as number) * (emphasis[k] as number);
+    const columns = (top >> 1) + 1;
+    const evenFold = this.evenFold;
+    const oddFold = this.oddFold;
+    // r[m] = Σ_k power[k]·emphasis[k]·cos(πkm/top), folded: column k < top − k holds the pair's sum (even m) and
+    // difference (odd m); the middle bin of an even top stands alone (its partner is itself); the padding stays 0.
+    for (let k = 0; k < columns; k++) {
+      const low = (power[k] as number) * (emphasis[k] as number);
+      if (k === top - k) {
+        evenFold[k] = oddFold[k] = low;
+        continue;
+      }
+      const high = (power[top - k] as number) * (emphasis[top - k] as number);
+      evenFold[k] = low + high;
+      oddFold[k] = low - high;
+    }
+    // Four running sums (columns k ≡ 0, 1, 2, 3 mod 4) instead of one: independent additions run in parallel.
+    const padded = this.foldedColumns;
     for (let m = 0; m <= order; m++) {
-      const row = m * (top + 1);
-      let sum = 0;
-      for (let k = 0; k <= top; k++) sum += (weighted[k] as number) * (cosines[row + k] as number);
-      r[m] = sum;
+      const row = m * padded;
+      const fold = (m & 1) === 0 ? evenFold : oddFold;
+      let sum0 = (fold[0] as number) * (cosines[row] as number);
+      let sum1 = (fold[1] as number) * (cosines[row + 1] as number);
+      let sum2 = (fold[2] as number) * (cosines[row + 2] as number);
+      let sum3 = (fold[3] as number) * (cosines[row + 3] as number);
+      for (let k = LANES; k < padded; k += LANES) {
+        sum0 += (fold[k] as number) * (cosines[row + k] as number);
+        sum1 += (fold[k + 1] as number) * (cosines[row + k + 1] as number);
+        sum2 += (fold[k + 2] as number) * (cosines[row + k + 2] as number);
+        sum3 += (fold[k + 3] as number) * (cosines[row + k + 3] as number);
+      }
+      r[m] = sum0 + sum1 + (sum2 + sum3);
     }
     const r0 = r[0] as number;
     if (!(r0 > 0) || !Number.isFinite(r0)) return Number.NaN;
     // Levinson–Durbin; a white-noise floor of 1e-9 of the power keeps the recursion stable.
     const a = this.predictor;
-    const before = this.previous;
     a.fill(0);
     a[0] = 1;
     let error = r0 * (1 + 1e-9);
@@ -129,8 +187,13 @@ export class FormantSpacing {
       let acc = r[i] as number;
       for (let j = 1; j < i; j++) acc += (a[j] as number) * (r[i - j] as number);
       const reflection = -acc / error;
-      before.set(a);
-      for (let j = 1; j < i; j++) a[j] = (before[j] as number) + reflection * (before[i - j] as number);
+      // a[j] + k·a[i − j] and a[i − j] + k·a[j] from the old pair, updated in place (no copy of the predictor).
+      for (let j = 1, mirror = i - 1; j <= mirror; j++, mirror--) {
+        const low = a[j] as number;
+        const high = a[mirror] as number;
+        a[j] = low + reflection * high;
+        if (mirror !== j) a[mirror] = high + reflection * low;
+      }
       a[i] = reflection;
       error *= 1 - reflection * reflection;
       if (!(error > 0)) return Number.NaN;
