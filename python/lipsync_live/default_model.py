@@ -99,6 +99,11 @@ class DefaultModel:
         self.round_reference = float(tuning["roundReferenceDb"])
         #: The formants of the speech frames (the kiss's rounding score and the vowel stage read them).
         self.formants = FormantTracker(sample_rate, self.fft_size)
+        # Whether the tracker's full reader is configured as formant_spacing (10 kHz and up).
+        wide = self.formants.wide_reader
+        self._spacing_from_tracker = (
+            wide.order == self.formant_spacing.order and wide.top_bin == self.formant_spacing.top_bin
+        )
         self._kiss_formant_reference_db = [20 * math.log10(hz) for hz in tuning["kissFormantReferenceHz"]]
         #: The vowel stage: its mix feeds the jaw weight whatever the option; the option only decides the output.
         self.vowel_stage = VowelEstimator(sample_rate, self.fft_size, self.formants)
@@ -296,7 +301,10 @@ class DefaultModel:
             due = not settled or self.since_measured >= interval - 1e-9
             if self.auto_gamma and due and vowel_nucleus:
                 self.since_measured = 0.0
-                spacing = self.formant_spacing.measure(power[index])
+                # A vowel nucleus is a speech frame, so the tracker has read it already; its full reader's spacing
+                # is this reader's whenever the two are alike.
+                read = self.formants.wide_spacing if self._spacing_from_tracker else None
+                spacing = read if read is not None else self.formant_spacing.measure(power[index])
                 if math.isfinite(spacing):
                     self.measured_seconds += dt
                 # Once settled, one measured frame stands for the whole interval, so the median weighs the voice

@@ -76,6 +76,15 @@ class FormantTracker:
         self._band_rate = 1.0
         #: Whether the last :meth:`measure` read this frame's formants.
         self.fresh = False
+        #: The formant spacing the full reader returned for the frame of the last :meth:`measure`, in Hz (NaN when it
+        #: found fewer than three formants), or None when that frame was not read with it (not speech, or read as
+        #: band-limited). A reader of the same order and band would return the same number for that frame.
+        self.wide_spacing: float | None = None
+
+    @property
+    def wide_reader(self) -> FormantSpacing:
+        """The full 0-5 kHz reader (order 8 and Nyquist below 10 kHz): its ``order`` and ``top_bin``."""
+        return self._wide
 
     @property
     def band_ratio(self) -> float:
@@ -100,10 +109,12 @@ class FormantTracker:
         """Forgets the band ratio."""
         self._band_ratio_db = 0.0
         self.fresh = False
+        self.wide_spacing = None
 
     def measure(self, power, voicing: float) -> bool:
         """Reads one frame's formants when ``voicing`` (0-1) is at least ``measureGate``; returns :attr:`fresh`."""
         self.fresh = False
+        self.wide_spacing = None
         if voicing < VOWEL_TUNING["measureGate"]:
             return False
         if self._narrow is not None:
@@ -113,7 +124,10 @@ class FormantTracker:
             ratio = 10 * math.log10((high + 1e-30) / (low + 1e-30))
             self._band_ratio_db += (ratio - self._band_ratio_db) * self._band_rate
         reader = self._narrow if self.band_limited else self._wide
-        self.fresh = math.isfinite(reader.measure(power))
+        spacing = reader.measure(power)
+        if reader is self._wide:
+            self.wide_spacing = spacing
+        self.fresh = math.isfinite(spacing)
         return self.fresh
 
 

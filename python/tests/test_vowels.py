@@ -1,6 +1,8 @@
 """The vowel stage (``lipsync_live.vowels``): options, the paper path's opt-in, the offline shift. The TypeScript
 parity of every frame's five weights is checked by the test vectors (``test_vectors.py``)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -118,3 +120,43 @@ def test_the_formant_tracker_reads_speech_frames_only_and_the_default_model_shar
     with_vowels = count(True)
     assert with_vowels > 50
     assert count(False) == with_vowels
+
+
+def test_the_tracker_lends_the_gamma_estimator_its_reading(monkeypatch):
+    from lipsync_live.vocal_tract import FormantSpacing
+    from lipsync_live.vowels import VOWEL_TUNING, FormantTracker
+
+    samples, rate = speech_samples()
+    size = 512
+    length = round(0.016 * rate)
+    window = 0.5 - 0.5 * np.cos(2 * np.pi * (np.arange(length) + 0.5) / length)
+    tracker = FormantTracker(rate, size)
+    tracker.set_hop(0.01)
+    same = FormantSpacing(rate / size, size >> 1)
+    assert (tracker.wide_reader.order, tracker.wide_reader.top_bin) == (same.order, same.top_bin)
+    assert tracker.wide_spacing is None
+    compared = 0
+    for end in range(length, len(samples), round(0.01 * rate)):
+        spectrum = np.fft.rfft(samples[end - length : end] * window, n=size)[: size >> 1]
+        power = (spectrum.real**2 + spectrum.imag**2) * (4 / (length * length))
+        assert tracker.measure(power, VOWEL_TUNING["measureGate"] - 0.01) is False
+        assert tracker.wide_spacing is None
+        tracker.measure(power, 1.0)
+        expected = same.measure(power)
+        assert tracker.wide_spacing == expected or (math.isnan(tracker.wide_spacing) and math.isnan(expected))
+        compared += math.isfinite(expected)
+    assert compared > 20
+
+    # With gamma auto the default model's estimator measures no frame of its own: one reader sees every call.
+    readers = set()
+    original = FormantSpacing.measure
+
+    def recorded(self, power):
+        readers.add(id(self))
+        return original(self, power)
+
+    monkeypatch.setattr(FormantSpacing, "measure", recorded)
+    frames = analyze_buffer(samples, rate, preset="default", vocal_tract="auto", include_energies=True, causal=True)
+    assert len(readers) == 1
+    # The last feature is the gamma in use: the estimator did get the spacings.
+    assert frames.energies[-1, 5] != 1

@@ -126,6 +126,8 @@ export class DefaultModel {
   private measuredSeconds = 0;
   private sinceMeasured = 0;
   private readonly formantSpacing: FormantSpacing;
+  /** Whether the formant tracker's full reader is configured as {@link DefaultModel.formantSpacing} (10 kHz and up). */
+  private readonly spacingFromTracker: boolean;
   private readonly vocalTract: VocalTractEstimator;
   private trimDb = 0;
   private readonly bands = new Int32Array(14);
@@ -180,6 +182,8 @@ export class DefaultModel {
     this.formantSpacing = new FormantSpacing(sampleRate / this.fftSize, this.fftSize >> 1);
     this.vocalTract = new VocalTractEstimator();
     this.formants = new FormantTracker(sampleRate, this.fftSize);
+    const wide = this.formants.wideReader;
+    this.spacingFromTracker = wide.order === this.formantSpacing.order && wide.topBin === this.formantSpacing.topBin;
     this.kissFormantReferenceDb = Float64Array.from(
       DEFAULT_MODEL_TUNING.kissFormantReferenceHz,
       (hz) => 20 * Math.log10(hz),
@@ -362,7 +366,10 @@ export class DefaultModel {
     const due = !settled || this.sinceMeasured >= interval - 1e-9;
     if (this.autoGamma && due && vowelNucleus) {
       this.sinceMeasured = 0;
-      const spacing = this.formantSpacing.measure(power);
+      // A vowel nucleus is a speech frame, so the tracker has read it already; its full reader's spacing is this
+      // reader's whenever the two are alike.
+      const read = this.spacingFromTracker ? this.formants.wideSpacing : null;
+      const spacing = read ?? this.formantSpacing.measure(power);
       if (Number.isFinite(spacing)) this.measuredSeconds += dt;
       // Once settled, one measured frame stands for the whole interval, so the median weighs the voice as before.
       this.vocalTract.addSpacing(spacing, settled ? Math.max(dt, interval) : dt);

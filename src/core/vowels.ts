@@ -57,6 +57,7 @@ export class FormantTracker {
   private bandRatioDb = 0;
   private bandRate = 1;
   private freshFrame = false;
+  private lastWideSpacing: number | null = null;
 
   /**
    * @param sampleRate - Sample rate in Hz.
@@ -103,6 +104,20 @@ export class FormantTracker {
     return this.freshFrame;
   }
 
+  /** LPC order and highest bin of the full 0–5 kHz reader (order 8 and Nyquist below 10 kHz). */
+  get wideReader(): { readonly order: number; readonly topBin: number } {
+    return this.wide;
+  }
+
+  /**
+   * The formant spacing the full reader returned for the frame of the last {@link FormantTracker.measure}, in Hz
+   * (NaN when it found fewer than three formants), or null when that frame was not read with it (not speech, or
+   * read as band-limited). A reader of the same order and band would return the same number for that frame.
+   */
+  get wideSpacing(): number | null {
+    return this.lastWideSpacing;
+  }
+
   /**
    * Sets the hop (the band ratio's time step).
    *
@@ -116,6 +131,7 @@ export class FormantTracker {
   reset(): void {
     this.bandRatioDb = 0;
     this.freshFrame = false;
+    this.lastWideSpacing = null;
   }
 
   /**
@@ -128,6 +144,7 @@ export class FormantTracker {
    */
   measure(power: ArrayLike<number>, voicing: number): boolean {
     this.freshFrame = false;
+    this.lastWideSpacing = null;
     if (voicing < VOWEL_TUNING.measureGate) return false;
     if (this.narrow) {
       // The running level of bandLimitHz … 5 kHz against 0 … bandLimitHz on speech frames, in dB.
@@ -139,7 +156,9 @@ export class FormantTracker {
       this.bandRatioDb += (ratio - this.bandRatioDb) * this.bandRate;
     }
     const reader = this.bandLimited ? (this.narrow as FormantSpacing) : this.wide;
-    this.freshFrame = Number.isFinite(reader.measure(power));
+    const spacing = reader.measure(power);
+    if (reader === this.wide) this.lastWideSpacing = spacing;
+    this.freshFrame = Number.isFinite(spacing);
     return this.freshFrame;
   }
 }

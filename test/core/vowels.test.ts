@@ -275,6 +275,36 @@ describe('the formant tracker', () => {
     expect([...tracker.formants]).toEqual(kept);
   });
 
+  it("gives its full reader's formant spacing of a speech frame, as a reader of the same order and band reads it", () => {
+    const { samples } = vowels(rate, ['a'], 1, 120, 0.3, 0.05);
+    const frames = spectra(samples);
+    const tracker = new FormantTracker(rate, size);
+    tracker.setHop(0.01);
+    expect(tracker.wideSpacing).toBeNull();
+    const same = new FormantSpacing(rate / size, size >> 1);
+    expect([tracker.wideReader.order, tracker.wideReader.topBin]).toEqual([same.order, same.topBin]);
+    for (const frame of frames.slice(15, 25)) {
+      tracker.measure(frame, 1);
+      expect(tracker.wideSpacing).toBe(same.measure(frame));
+    }
+    expect(tracker.measure(frames[21] as Float64Array, VOWEL_TUNING.measureGate - 0.01)).toBe(false);
+    expect(tracker.wideSpacing).toBeNull();
+  });
+
+  it("lends the default model's γ estimator its reading: with γ auto, one reader measures the frames", () => {
+    // A short vocal tract (formants × 1.2): the estimate has to move off γ = 1, so the estimator did get spacings.
+    const { samples } = vowels(rate, ['a', 'u', 'i', 'e', 'o', 'a'], 1.2, 220);
+    const measure = vi.spyOn(FormantSpacing.prototype, 'measure');
+    try {
+      const frames = analyzeBuffer(samples, rate, { preset: 'default', vocalTract: 'auto', includeEnergies: true });
+      expect(measure.mock.calls.length).toBeGreaterThan(50);
+      expect(new Set(measure.mock.contexts).size).toBe(1);
+      expect(frames.at(-1)?.features?.vocalTract).toBeGreaterThan(1.05);
+    } finally {
+      measure.mockRestore();
+    }
+  });
+
   it('is read once per frame by the default model, for its kiss and its vowel stage alike', () => {
     const { samples } = vowels(rate, ['a', 'u', 'i'], 1, 120);
     const count = (vowelsOn: boolean) => {
