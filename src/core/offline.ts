@@ -37,6 +37,8 @@ export class OfflineAnalysis {
   /** The shift applied, in seconds: {@link LipSyncEngine.delaySeconds} rounded to 1 µs (0 when causal). */
   readonly delaySeconds: number;
   private readonly history: LipSyncFrame[] = [];
+  // Copies that have left the history, reused (with their arrays) for the next frames kept.
+  private readonly spare: LipSyncFrame[] = [];
   private readonly pending: number[] = [];
   private readonly out: LipSyncFrame = { time: 0, kiss: 0, lipsClosed: 0, mouthOpen: 0 };
   private padding = false;
@@ -95,7 +97,8 @@ export class OfflineAnalysis {
   }
 
   private keep(frame: Readonly<LipSyncFrame>): void {
-    this.history.push(copyFrame(frame));
+    const spare = this.spare.pop();
+    this.history.push(spare === undefined ? copyFrame(frame) : copyFrameInto(frame, spare));
     if (!this.padding) this.pending.push(frame.time);
   }
 
@@ -110,7 +113,9 @@ export class OfflineAnalysis {
       const last = history[history.length - 1] as LipSyncFrame;
       if (!final && !(last.time > target)) break;
       // history[0] is the latest frame at or before the previous target; this target is not earlier.
-      while (history.length > 1 && (history[1] as LipSyncFrame).time <= target) history.shift();
+      while (history.length > 1 && (history[1] as LipSyncFrame).time <= target) {
+        this.spare.push(history.shift() as LipSyncFrame);
+      }
       const before = history[0] as LipSyncFrame;
       const after = history[1];
       out.time = time;
@@ -127,14 +132,44 @@ export class OfflineAnalysis {
         for (const name of VOWEL_NAMES) vowels[name] = from[name] + (to[name] - from[name]) * f;
       } else delete out.vowels;
       if (before.energies) out.energies = before.energies;
+      else if (out.energies) delete out.energies;
       if (before.features) out.features = before.features;
+      else if (out.features) delete out.features;
       if (before.spectrum) out.spectrum = before.spectrum;
+      else if (out.spectrum) delete out.spectrum;
       pending.shift();
       onFrame(out);
       emitted++;
     }
     return emitted;
   }
+}
+
+/**
+ * Copies a frame into an earlier copy, as {@link copyFrame} does into a new object, reusing the copy's arrays and
+ * objects where they fit: the steady state of an offline analysis then allocates nothing per frame.
+ */
+function copyFrameInto(frame: Readonly<LipSyncFrame>, into: LipSyncFrame): LipSyncFrame {
+  into.time = frame.time;
+  into.kiss = frame.kiss;
+  into.lipsClosed = frame.lipsClosed;
+  into.mouthOpen = frame.mouthOpen;
+  // Options can change between frames (engine.setOptions): what this frame lacks, its copy lacks too.
+  if (frame.energies) into.energies = copyArray(frame.energies, into.energies);
+  else if (into.energies) delete into.energies;
+  if (frame.features) into.features = Object.assign(into.features ?? {}, frame.features);
+  else if (into.features) delete into.features;
+  if (frame.spectrum) into.spectrum = copyArray(frame.spectrum, into.spectrum);
+  else if (into.spectrum) delete into.spectrum;
+  if (frame.vowels) into.vowels = Object.assign(into.vowels ?? {}, frame.vowels);
+  else if (into.vowels) delete into.vowels;
+  return into;
+}
+
+function copyArray(from: Float64Array, into: Float64Array | undefined): Float64Array {
+  if (into === undefined || into.length !== from.length) return from.slice();
+  into.set(from);
+  return into;
 }
 
 /**

@@ -136,6 +136,40 @@ describe('analyzeBuffer / OfflineAnalysis', () => {
     expect(() => analysis.push(new Float32Array(1), keep)).toThrow(/push after finish/);
   });
 
+  it("carries each frame's own energies, features and spectrum, also when the options change mid-stream", () => {
+    const half = speech.samples.length >> 1;
+    const switched = { includeEnergies: false, includeSpectrum: false, vowels: false };
+    const analysis = new OfflineAnalysis(speech.sampleRate, { includeEnergies: true, includeSpectrum: true });
+    const offline: LipSyncFrame[] = [];
+    const keep = (frame: Readonly<LipSyncFrame>) => offline.push(copyFrame(frame));
+    analysis.push(speech.samples.subarray(0, half), keep);
+    analysis.engine.setOptions(switched);
+    analysis.push(speech.samples.subarray(half), keep);
+    analysis.finish(keep);
+    // The causal run with the same switch, padded with silence as finish() pads.
+    const engine = new LipSyncEngine(speech.sampleRate, { includeEnergies: true, includeSpectrum: true });
+    const reference: LipSyncFrame[] = [];
+    engine.push(speech.samples.subarray(0, half), (frame) => reference.push(copyFrame(frame)));
+    engine.setOptions(switched);
+    const rest = new Float32Array(speech.samples.length - half + Math.ceil(speech.sampleRate * 0.2));
+    rest.set(speech.samples.subarray(half));
+    engine.push(rest, (frame) => reference.push(copyFrame(frame)));
+    let withEnergies = 0;
+    offline.forEach((frame, i) => {
+      const target = frame.time + analysis.delaySeconds;
+      let j = 0;
+      while ((reference[j + 1] as LipSyncFrame).time <= target) j++;
+      const before = reference[j] as LipSyncFrame;
+      expect(frame.energies, `frame ${i}`).toEqual(before.energies);
+      expect(frame.features, `frame ${i}`).toEqual(before.features);
+      expect(frame.spectrum, `frame ${i}`).toEqual(before.spectrum);
+      expect(frame.vowels === undefined, `frame ${i}`).toBe(before.vowels === undefined);
+      if (frame.energies) withEnergies++;
+    });
+    expect(withEnergies).toBeGreaterThan(10);
+    expect(offline.length - withEnergies).toBeGreaterThan(10);
+  });
+
   it('centres a vowel burst where it is; the causal frames are late by the delay', () => {
     for (const [preset, sampleRate] of [
       ['default', 16000],
