@@ -97,8 +97,13 @@ export function readDefaultFeatures(
     vocalTract: 1,
   },
 ): DefaultModelFeatures {
-  for (let i = 0; i < DEFAULT_FEATURE_NAMES.length; i++)
-    out[DEFAULT_FEATURE_NAMES[i] as keyof DefaultModelFeatures] = energies[i] as number;
+  // By name, in the order of DEFAULT_FEATURE_NAMES: a computed key would box each number, on every frame.
+  out.speechSnrDb = energies[0] as number;
+  out.jawLevelDb = energies[1] as number;
+  out.roundingBalanceDb = energies[2] as number;
+  out.fricativeBalanceDb = energies[3] as number;
+  out.gate = energies[4] as number;
+  out.vocalTract = energies[5] as number;
   return out;
 }
 
@@ -130,7 +135,10 @@ export class DefaultModel {
   private readonly spacingFromTracker: boolean;
   private readonly vocalTract: VocalTractEstimator;
   private trimDb = 0;
+  /** Bin ranges [lo, hi) of the bands: jaw, low rounding, high rounding, fricative, F1 low, F1 high, speech. */
   private readonly bands = new Int32Array(14);
+  /** Levels of the frame's bands in dB, trim included, in the order of {@link DefaultModel.bands}. */
+  private readonly bandLevels = new Float64Array(7);
   private activeBins = 1;
   private withSpectrum = false;
   private attackRate = 1;
@@ -265,11 +273,18 @@ export class DefaultModel {
     return this.vowelsOut ? this.vowelStage.weights : null;
   }
 
-  private bandDb(lo: number, hi: number): number {
-    let sum = 0;
+  /** Writes the level in dB (trim included) of each band of {@link DefaultModel.bands} into `bandLevels`. */
+  private measureBands(): void {
     const power = this.power;
-    for (let k = lo; k < hi; k++) sum += power[k] as number;
-    return toDb(sum) + this.trimDb;
+    const bands = this.bands;
+    const levels = this.bandLevels;
+    // One call for all seven: a level returned per call would be boxed, seven times a frame.
+    for (let band = 0; band < levels.length; band++) {
+      let sum = 0;
+      const hi = bands[2 * band + 1] as number;
+      for (let k = bands[2 * band] as number; k < hi; k++) sum += power[k] as number;
+      levels[band] = toDb(sum) + this.trimDb;
+    }
   }
 
   /**
@@ -288,13 +303,14 @@ export class DefaultModel {
     // |2X[k]/L|²: a full-scale sine reads about 0 dB whatever the window length.
     this.fft.power(input, power, this.activeBins, 4 / (length * length));
 
-    const b = this.bands;
-    const openDb = this.bandDb(b[0] as number, b[1] as number);
-    const lowDb = this.bandDb(b[2] as number, b[3] as number);
-    const highDb = this.bandDb(b[4] as number, b[5] as number);
-    const fricativeDb = this.bandDb(b[6] as number, b[7] as number);
-    const f1Balance = this.bandDb(b[10] as number, b[11] as number) - this.bandDb(b[8] as number, b[9] as number);
-    const speechDb = this.bandDb(b[12] as number, b[13] as number);
+    this.measureBands();
+    const levels = this.bandLevels;
+    const openDb = levels[0] as number;
+    const lowDb = levels[1] as number;
+    const highDb = levels[2] as number;
+    const fricativeDb = levels[3] as number;
+    const f1Balance = (levels[5] as number) - (levels[4] as number);
+    const speechDb = levels[6] as number;
 
     const t = DEFAULT_MODEL_TUNING;
     const dt = this.hopSeconds;

@@ -9,7 +9,7 @@ import {
 } from './options.js';
 import type { LipWeights } from './rules.js';
 import { analysisDelaySeconds } from './delay.js';
-import type { VowelWeights } from './vowels.js';
+import { copyVowels, silentVowels, type VowelWeights } from './vowels.js';
 
 /**
  * One analysis frame: the three weights at an instant of audio time.
@@ -55,7 +55,7 @@ export function copyFrame(frame: Readonly<LipSyncFrame>): LipSyncFrame {
   if (frame.energies) copy.energies = frame.energies.slice();
   if (frame.features) copy.features = { ...frame.features };
   if (frame.spectrum) copy.spectrum = frame.spectrum.slice();
-  if (frame.vowels) copy.vowels = { ...frame.vowels };
+  if (frame.vowels) copy.vowels = copyVowels(frame.vowels, silentVowels());
   return copy;
 }
 
@@ -202,7 +202,8 @@ export class LipSyncEngine {
       while (done < count) {
         const run = Math.min(count - done, size - write);
         const from = offset + done;
-        // Non-finite samples are silenced when the analyser reads the ring, not here.
+        // Non-finite samples are silenced when the analyser reads the ring, not here. set() with a view allocates
+        // the view, yet copies a few hundred samples about four times as fast as a loop.
         if (typed !== null) ring.set(typed.subarray(from, from + run), write);
         else for (let i = 0; i < run; i++) ring[write + i] = samples[from + i] as number;
         done += run;

@@ -1,6 +1,6 @@
 import { LipSyncError } from './errors.js';
 import { LipSyncEngine, copyFrame, type FrameListener, type LipSyncFrame } from './engine.js';
-import { VOWEL_NAMES, silentVowels } from './vowels.js';
+import { copyVowels, mixVowels, silentVowels } from './vowels.js';
 import type { LipSyncOptions } from './options.js';
 
 /** Options of an offline analysis: the engine's options, plus whether to keep the live (causal) timing. */
@@ -128,9 +128,8 @@ export class OfflineAnalysis {
       if (before.vowels) {
         const from = before.vowels;
         const to = next.vowels ?? from;
-        const vowels = (out.vowels ??= silentVowels());
-        for (const name of VOWEL_NAMES) vowels[name] = from[name] + (to[name] - from[name]) * f;
-      } else delete out.vowels;
+        out.vowels = mixVowels(from, to, f, out.vowels ?? silentVowels());
+      } else if (out.vowels) delete out.vowels;
       if (before.energies) out.energies = before.energies;
       else if (out.energies) delete out.energies;
       if (before.features) out.features = before.features;
@@ -161,7 +160,7 @@ function copyFrameInto(frame: Readonly<LipSyncFrame>, into: LipSyncFrame): LipSy
   else if (into.features) delete into.features;
   if (frame.spectrum) into.spectrum = copyArray(frame.spectrum, into.spectrum);
   else if (into.spectrum) delete into.spectrum;
-  if (frame.vowels) into.vowels = Object.assign(into.vowels ?? {}, frame.vowels);
+  if (frame.vowels) into.vowels = copyVowels(frame.vowels, into.vowels ?? silentVowels());
   else if (into.vowels) delete into.vowels;
   return into;
 }

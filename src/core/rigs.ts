@@ -187,11 +187,12 @@ export function evaluateChannel(mapping: RigChannelMapping, weights: RigWeights)
     (mapping.lipsClosed ?? 0) * lipsClosed +
     (mapping.mouthOpen ?? 0) * mouthOpen;
   if (vowels) {
-    // Added in a i u e o order, as the Python twin does.
-    for (const name of VOWEL_NAMES) {
-      const coefficient = mapping[name];
-      if (coefficient !== undefined) sum += coefficient * clamp01(vowels[name]);
-    }
+    // Added in a i u e o order, as the Python twin does; by name, since a computed key boxes each number.
+    if (mapping.a !== undefined) sum += mapping.a * clamp01(vowels.a);
+    if (mapping.i !== undefined) sum += mapping.i * clamp01(vowels.i);
+    if (mapping.u !== undefined) sum += mapping.u * clamp01(vowels.u);
+    if (mapping.e !== undefined) sum += mapping.e * clamp01(vowels.e);
+    if (mapping.o !== undefined) sum += mapping.o * clamp01(vowels.o);
   }
   return clamp01(sum);
 }

@@ -31,9 +31,50 @@ export interface VowelWeights {
   o: number;
 }
 
+/**
+ * Five vowel weights as the engine keeps them. A class of its own, not an object literal: V8 shares one hidden class
+ * among all plain objects with the keys a i u e o, and the tables' vowel prototypes (objects under those keys) make
+ * it store every number there as a new heap object, a few allocations per frame.
+ */
+class VowelValues implements VowelWeights {
+  a = 0;
+  i = 0;
+  u = 0;
+  e = 0;
+  o = 0;
+}
+
 /** All five weights 0 (a new object). */
 export function silentVowels(): VowelWeights {
-  return { a: 0, i: 0, u: 0, e: 0, o: 0 };
+  return new VowelValues();
+}
+
+/**
+ * @internal Copies five vowel weights into `into` and returns it. Property by property: a loop over
+ * {@link VOWEL_NAMES} reads and writes by a computed key, which boxes every number on the way.
+ */
+export function copyVowels(from: Readonly<VowelWeights>, into: VowelWeights): VowelWeights {
+  into.a = from.a;
+  into.i = from.i;
+  into.u = from.u;
+  into.e = from.e;
+  into.o = from.o;
+  return into;
+}
+
+/** @internal Writes `from + (to − from)·share` of each vowel weight into `into` (share 0 … 1) and returns it. */
+export function mixVowels(
+  from: Readonly<VowelWeights>,
+  to: Readonly<VowelWeights>,
+  share: number,
+  into: VowelWeights,
+): VowelWeights {
+  into.a = from.a + (to.a - from.a) * share;
+  into.i = from.i + (to.i - from.i) * share;
+  into.u = from.u + (to.u - from.u) * share;
+  into.e = from.e + (to.e - from.e) * share;
+  into.o = from.o + (to.o - from.o) * share;
+  return into;
 }
 
 const PROTOTYPES = VOWEL_NAMES.map((name) => {
@@ -258,8 +299,8 @@ export class VowelEstimator {
       const f = this.tracker.formants;
       const logF1 = Math.log((f[0] as number) / gamma);
       const logF2 = Math.log((f[1] as number) / gamma);
-      const [lowest, highest] = t.roundingRange;
-      const r = Math.min(highest, Math.max(lowest, rounding));
+      // Indexed, not destructured: destructuring an array allocates an iterator on every frame.
+      const r = Math.min(t.roundingRange[1], Math.max(t.roundingRange[0], rounding));
       const target = this.target;
       let nearest = Infinity;
       for (let c = 0; c < PROTOTYPES.length; c++) {

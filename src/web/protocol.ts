@@ -1,5 +1,5 @@
 import type { LipSyncOptions } from '../core/options.js';
-import type { VowelWeights } from '../core/vowels.js';
+import { silentVowels, type VowelWeights } from '../core/vowels.js';
 
 /** @internal Name under which the processor registers itself in the AudioWorkletGlobalScope. */
 export const PROCESSOR_NAME = 'lipsync-live';
@@ -35,7 +35,7 @@ export function readVowels(data: Float64Array, at: number, target: { vowels?: Vo
     delete target.vowels;
     return;
   }
-  const vowels = (target.vowels ??= { a: 0, i: 0, u: 0, e: 0, o: 0 });
+  const vowels = (target.vowels ??= silentVowels());
   vowels.a = a;
   vowels.i = data[slot + 1] as number;
   vowels.u = data[slot + 2] as number;

@@ -1,6 +1,6 @@
 import type { LipWeights } from '../rules.js';
 import type { RigWeights } from '../rigs.js';
-import { VOWEL_NAMES, type VowelWeights } from '../vowels.js';
+import { VOWEL_NAMES, copyVowels, silentVowels, type VowelWeights } from '../vowels.js';
 
 /** Where a baked track came from and how it was made; every exporter writes what its format can hold. */
 export interface TrackMetadata {
@@ -62,8 +62,8 @@ export function frameWeights(track: LipTrack, index: number, out: RigWeights): R
   out.mouthOpen = track.mouthOpen[index] as number;
   const vowels = track.vowels;
   if (vowels) {
-    const into = (out.vowels ??= { a: 0, i: 0, u: 0, e: 0, o: 0 }) as VowelWeights;
-    for (const name of VOWEL_NAMES) into[name] = vowels[name][index] as number;
+    const into = (out.vowels ??= silentVowels()) as VowelWeights;
+    readVowelColumns(vowels, index, into);
   } else delete out.vowels;
   return out;
 }
@@ -100,7 +100,7 @@ export class TrackBuilder {
   private vowels: Record<keyof VowelWeights, Float32Array> | null = null;
   private count = 0;
   private held: LipWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
-  private readonly heldVowels: VowelWeights = { a: 0, i: 0, u: 0, e: 0, o: 0 };
+  private readonly heldVowels: VowelWeights = silentVowels();
   private readonly stored: RigWeights = { kiss: 0, lipsClosed: 0, mouthOpen: 0 };
 
   private readonly tolerance: number;
@@ -144,7 +144,7 @@ export class TrackBuilder {
     this.held.kiss = frame.kiss;
     this.held.lipsClosed = frame.lipsClosed;
     this.held.mouthOpen = frame.mouthOpen;
-    if (frame.vowels) for (const name of VOWEL_NAMES) this.heldVowels[name] = frame.vowels[name];
+    if (frame.vowels) copyVowels(frame.vowels, this.heldVowels);
   }
 
   /**
@@ -188,7 +188,15 @@ export class TrackBuilder {
       this.mouthOpen = grow(this.mouthOpen);
       if (this.vowels) for (const name of VOWEL_NAMES) this.vowels[name] = grow(this.vowels[name]);
     }
-    if (this.vowels) for (const name of VOWEL_NAMES) this.vowels[name][this.count] = this.heldVowels[name];
+    const vowels = this.vowels;
+    if (vowels) {
+      const held = this.heldVowels;
+      vowels.a[this.count] = held.a;
+      vowels.i[this.count] = held.i;
+      vowels.u[this.count] = held.u;
+      vowels.e[this.count] = held.e;
+      vowels.o[this.count] = held.o;
+    }
     this.kiss[this.count] = this.held.kiss;
     this.lipsClosed[this.count] = this.held.lipsClosed;
     this.mouthOpen[this.count] = this.held.mouthOpen;
@@ -198,14 +206,24 @@ export class TrackBuilder {
       stored.kiss = this.kiss[this.count] as number;
       stored.lipsClosed = this.lipsClosed[this.count] as number;
       stored.mouthOpen = this.mouthOpen[this.count] as number;
-      if (this.vowels) {
-        const vowels = (stored.vowels ??= { a: 0, i: 0, u: 0, e: 0, o: 0 }) as VowelWeights;
-        for (const name of VOWEL_NAMES) vowels[name] = this.vowels[name][this.count] as number;
-      }
+      if (vowels) readVowelColumns(vowels, this.count, (stored.vowels ??= silentVowels()) as VowelWeights);
       this.onOutputFrame(this.count, stored);
     }
     this.count++;
   }
+}
+
+/** Reads output frame `index` of the five vowel columns into `into` (property by property: no boxing per frame). */
+function readVowelColumns(
+  columns: Readonly<Record<keyof VowelWeights, Float32Array>>,
+  index: number,
+  into: VowelWeights,
+): void {
+  into.a = columns.a[index] as number;
+  into.i = columns.i[index] as number;
+  into.u = columns.u[index] as number;
+  into.e = columns.e[index] as number;
+  into.o = columns.o[index] as number;
 }
 
 function vowelArrays(length: number): Record<keyof VowelWeights, Float32Array> {
