@@ -1,5 +1,6 @@
-// Engine benchmark: cost per analysis frame relative to one bare 1024-point real FFT (fft.js),
-// offline throughput, and heap growth over 10⁵ frames. Run with `npm run bench` (node --expose-gc).
+// Engine benchmark: cost per analysis frame relative to one bare 1024-point real FFT (fft.js), offline throughput
+// (one cold pass each, and the default model warmed up at 44.1 and 22.05 kHz), and heap growth over 10⁵ frames.
+// Run with `npm run bench` (node --expose-gc).
 import FFT from 'fft.js';
 import { readFileSync } from 'node:fs';
 import { LipSyncEngine } from '../dist/core/index.js';
@@ -7,12 +8,12 @@ import { LipSyncEngine } from '../dist/core/index.js';
 const now = () => process.hrtime.bigint();
 const ms = (a, b) => Number(b - a) / 1e6;
 
-function speech(seconds) {
-  const bytes = readFileSync(new URL('../test/fixtures/speech-44100.wav', import.meta.url));
+function speech(seconds, sampleRate = 44100) {
+  const bytes = readFileSync(new URL(`../test/fixtures/speech-${sampleRate}.wav`, import.meta.url));
   const dataAt = bytes.indexOf('data') + 8;
   const clip = new Float32Array((bytes.length - dataAt) >> 1);
   for (let i = 0; i < clip.length; i++) clip[i] = bytes.readInt16LE(dataAt + 2 * i) / 32768;
-  const out = new Float32Array(Math.round(44100 * seconds));
+  const out = new Float32Array(Math.round(sampleRate * seconds));
   for (let i = 0; i < out.length; i++) out[i] = clip[i % clip.length];
   return out;
 }
@@ -82,6 +83,25 @@ for (let offset = 0; offset < audio.length; offset += 4096)
 const defaultMs = ms(t1, now());
 const defaultRealTime = audio.length / 44100 / (defaultMs / 1000);
 
+// The default model warmed up: the cold pass above includes V8's optimisation of the hot functions, which moves
+// with the machine's load; here the best of five passes after one more, at 44.1 and 22.05 kHz (the CLI bench's rate).
+function warmDefault(sampleRate) {
+  const samples = speech(60, sampleRate);
+  let best = Infinity;
+  let count = 0;
+  for (let pass = 0; pass < 6; pass++) {
+    const warm = new LipSyncEngine(sampleRate, { preset: 'default' });
+    count = 0;
+    const started = now();
+    for (let offset = 0; offset < samples.length; offset += 4096)
+      warm.push(samples.subarray(offset, offset + 4096), () => count++);
+    if (pass > 0) best = Math.min(best, ms(started, now()));
+  }
+  return { microseconds: (best * 1000) / count, timesRealTime: 60 / (best / 1000) };
+}
+const warm44 = warmDefault(44100);
+const warm22 = warmDefault(22050);
+
 const gc = globalThis.gc;
 const heapEngine = new LipSyncEngine(44100, {
   preset: 'paper',
@@ -110,6 +130,8 @@ const result = {
   offlineTimesRealTime: realTime,
   defaultOfflineTimesRealTime: defaultRealTime,
   defaultFrameMicroseconds: (defaultMs * 1000) / defaultFrames,
+  defaultWarmFrameMicroseconds44100: warm44.microseconds,
+  defaultWarmFrameMicroseconds22050: warm22.microseconds,
   heapGrowthBytesOver1e5Frames: gc ? after - before : null,
   heapGrowthGoal: 0,
 };
@@ -120,6 +142,14 @@ console.log(`engine: offline throughput (paper, 60 fps, 60 s)    ${result.offlin
 console.log(
   `engine: offline throughput (default, 100 fps, 60 s)  ${result.defaultOfflineTimesRealTime.toFixed(0)}× real time (${result.defaultFrameMicroseconds.toFixed(2)} µs per frame)`,
 );
+for (const [rate, warm] of [
+  [44.1, warm44],
+  [22.05, warm22],
+]) {
+  console.log(
+    `engine: default, ${rate} kHz, warm (best of 5 passes) ${warm.timesRealTime.toFixed(0)}× real time (${warm.microseconds.toFixed(2)} µs per frame)`,
+  );
+}
 console.log(
   `engine: heap growth over 1e5 frames                 ${gc ? `${result.heapGrowthBytesOver1e5Frames} bytes` : 'n/a (run node with --expose-gc)'}  (goal 0)`,
 );
