@@ -31,9 +31,50 @@ export interface VowelWeights {
   o: number;
 }
 
+/**
+ * Five vowel weights as the engine keeps them. A class of its own, not an object literal: V8 shares one hidden class
+ * among all plain objects with the keys a i u e o, and the tables' vowel prototypes (objects under those keys) make
+ * it store every number there as a new heap object, a few allocations per frame.
+ */
+class VowelValues implements VowelWeights {
+  a = 0;
+  i = 0;
+  u = 0;
+  e = 0;
+  o = 0;
+}
+
 /** All five weights 0 (a new object). */
 export function silentVowels(): VowelWeights {
-  return { a: 0, i: 0, u: 0, e: 0, o: 0 };
+  return new VowelValues();
+}
+
+/**
+ * @internal Copies five vowel weights into `into` and returns it. Property by property: a loop over
+ * {@link VOWEL_NAMES} reads and writes by a computed key, which boxes every number on the way.
+ */
+export function copyVowels(from: Readonly<VowelWeights>, into: VowelWeights): VowelWeights {
+  into.a = from.a;
+  into.i = from.i;
+  into.u = from.u;
+  into.e = from.e;
+  into.o = from.o;
+  return into;
+}
+
+/** @internal Writes `from + (to − from)·share` of each vowel weight into `into` (share 0 … 1) and returns it. */
+export function mixVowels(
+  from: Readonly<VowelWeights>,
+  to: Readonly<VowelWeights>,
+  share: number,
+  into: VowelWeights,
+): VowelWeights {
+  into.a = from.a + (to.a - from.a) * share;
+  into.i = from.i + (to.i - from.i) * share;
+  into.u = from.u + (to.u - from.u) * share;
+  into.e = from.e + (to.e - from.e) * share;
+  into.o = from.o + (to.o - from.o) * share;
+  return into;
 }
 
 const PROTOTYPES = VOWEL_NAMES.map((name) => {
@@ -57,6 +98,7 @@ export class FormantTracker {
   private bandRatioDb = 0;
   private bandRate = 1;
   private freshFrame = false;
+  private lastWideSpacing: number | null = null;
 
   /**
    * @param sampleRate - Sample rate in Hz.
@@ -103,6 +145,20 @@ export class FormantTracker {
     return this.freshFrame;
   }
 
+  /** LPC order and highest bin of the full 0–5 kHz reader (order 8 and Nyquist below 10 kHz). */
+  get wideReader(): { readonly order: number; readonly topBin: number } {
+    return this.wide;
+  }
+
+  /**
+   * The formant spacing the full reader returned for the frame of the last {@link FormantTracker.measure}, in Hz
+   * (NaN when it found fewer than three formants), or null when that frame was not read with it (not speech, or
+   * read as band-limited). A reader of the same order and band would return the same number for that frame.
+   */
+  get wideSpacing(): number | null {
+    return this.lastWideSpacing;
+  }
+
   /**
    * Sets the hop (the band ratio's time step).
    *
@@ -116,6 +172,7 @@ export class FormantTracker {
   reset(): void {
     this.bandRatioDb = 0;
     this.freshFrame = false;
+    this.lastWideSpacing = null;
   }
 
   /**
@@ -128,6 +185,7 @@ export class FormantTracker {
    */
   measure(power: ArrayLike<number>, voicing: number): boolean {
     this.freshFrame = false;
+    this.lastWideSpacing = null;
     if (voicing < VOWEL_TUNING.measureGate) return false;
     if (this.narrow) {
       // The running level of bandLimitHz … 5 kHz against 0 … bandLimitHz on speech frames, in dB.
@@ -139,7 +197,9 @@ export class FormantTracker {
       this.bandRatioDb += (ratio - this.bandRatioDb) * this.bandRate;
     }
     const reader = this.bandLimited ? (this.narrow as FormantSpacing) : this.wide;
-    this.freshFrame = Number.isFinite(reader.measure(power));
+    const spacing = reader.measure(power);
+    if (reader === this.wide) this.lastWideSpacing = spacing;
+    this.freshFrame = Number.isFinite(spacing);
     return this.freshFrame;
   }
 }
@@ -239,8 +299,8 @@ export class VowelEstimator {
       const f = this.tracker.formants;
       const logF1 = Math.log((f[0] as number) / gamma);
       const logF2 = Math.log((f[1] as number) / gamma);
-      const [lowest, highest] = t.roundingRange;
-      const r = Math.min(highest, Math.max(lowest, rounding));
+      // Indexed, not destructured: destructuring an array allocates an iterator on every frame.
+      const r = Math.min(t.roundingRange[1], Math.max(t.roundingRange[0], rounding));
       const target = this.target;
       let nearest = Infinity;
       for (let c = 0; c < PROTOTYPES.length; c++) {
