@@ -19,6 +19,18 @@ def speech_samples():
     return read_wav(FIXTURES_DIR / "speech-22050.wav")
 
 
+def speech_power_frames(size=512):
+    """The speech fixture's 16 ms Hann-windowed power spectra every 10 ms (the default model's scale), and its rate."""
+    samples, rate = speech_samples()
+    length = round(0.016 * rate)
+    window = 0.5 - 0.5 * np.cos(2 * np.pi * (np.arange(length) + 0.5) / length)
+    frames = []
+    for end in range(length, len(samples), round(0.01 * rate)):
+        spectrum = np.fft.rfft(samples[end - length : end] * window, n=size)[: size >> 1]
+        frames.append((spectrum.real**2 + spectrum.imag**2) * (4 / (length * length)))
+    return frames, rate
+
+
 def test_vowels_are_on_under_the_default_model_and_opt_in_under_the_paper_model():
     assert resolve_options(preset="default").vowels is True
     assert resolve_options(preset="paper").vowels is False
@@ -82,16 +94,12 @@ def test_the_formant_tracker_reads_speech_frames_only_and_the_default_model_shar
     from lipsync_live.vowels import VOWEL_TUNING, FormantTracker
 
     samples, rate = speech_samples()
-    size = 512
-    length = round(0.016 * rate)
-    window = 0.5 - 0.5 * np.cos(2 * np.pi * (np.arange(length) + 0.5) / length)
-    tracker = FormantTracker(rate, size)
+    powers, _ = speech_power_frames()
+    tracker = FormantTracker(rate, 512)
     tracker.set_hop(0.01)
     assert list(tracker.formants) == [0.0, 0.0, 0.0]
     read = 0
-    for end in range(length, len(samples), round(0.01 * rate)):
-        spectrum = np.fft.rfft(samples[end - length : end] * window, n=size)[: size >> 1]
-        power = (spectrum.real**2 + spectrum.imag**2) * (4 / (length * length))
+    for power in powers:
         kept = list(tracker.formants)
         # Below measureGate nothing is read and the last formants stay.
         assert tracker.measure(power, VOWEL_TUNING["measureGate"] - 0.01) is False
@@ -127,18 +135,14 @@ def test_the_tracker_lends_the_gamma_estimator_its_reading(monkeypatch):
     from lipsync_live.vowels import VOWEL_TUNING, FormantTracker
 
     samples, rate = speech_samples()
-    size = 512
-    length = round(0.016 * rate)
-    window = 0.5 - 0.5 * np.cos(2 * np.pi * (np.arange(length) + 0.5) / length)
-    tracker = FormantTracker(rate, size)
+    powers, _ = speech_power_frames()
+    tracker = FormantTracker(rate, 512)
     tracker.set_hop(0.01)
-    same = FormantSpacing(rate / size, size >> 1)
+    same = FormantSpacing(rate / 512, 256)
     assert (tracker.wide_reader.order, tracker.wide_reader.top_bin) == (same.order, same.top_bin)
     assert tracker.wide_spacing is None
     compared = 0
-    for end in range(length, len(samples), round(0.01 * rate)):
-        spectrum = np.fft.rfft(samples[end - length : end] * window, n=size)[: size >> 1]
-        power = (spectrum.real**2 + spectrum.imag**2) * (4 / (length * length))
+    for power in powers:
         assert tracker.measure(power, VOWEL_TUNING["measureGate"] - 0.01) is False
         assert tracker.wide_spacing is None
         tracker.measure(power, 1.0)
