@@ -1,5 +1,11 @@
 """The Python and Node CLIs write the same bytes for the same input and options.
 
+The same bytes except, rarely, a number one unit apart in its last printed digit: the two engines agree to about 1e-7
+relative at worst (an ill-conditioned LPC frame amplifies the last-bit differences of numpy's FFT and Python's cosines
+against the TypeScript ones), so now and then a weight lands on the other side of a rounding tie. `assert_same_output`
+allows that for at most one number in a thousand (one per file below that), and nothing else: every other character
+must match.
+
 Runs the built Node command (``dist/cli/main.js`` in the repository, or the file named by
 ``LIPSYNC_NODE_CLI``) and ``python -m lipsync_live`` on the same WAV files; skips with the reason
 when Node or the built Node CLI is missing.
@@ -8,6 +14,7 @@ when Node or the built Node CLI is missing.
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 
@@ -27,6 +34,28 @@ def require_node_cli() -> str:
     if not os.path.exists(NODE_CLI):
         pytest.skip(f"{NODE_CLI} is missing: build the Node CLI (`npm run build`) to compare the two CLIs")
     return node
+
+
+_NUMBER = re.compile(rb"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
+
+
+def assert_same_output(python_bytes: bytes, node_bytes: bytes, label: str) -> None:
+    """Byte-identical, or the same text with at most one number in a thousand one unit apart in its last digit."""
+    if python_bytes == node_bytes:
+        return
+    assert _NUMBER.sub(b"#", python_bytes) == _NUMBER.sub(b"#", node_bytes), f"{label}: outputs differ beyond numbers"
+    python_numbers = _NUMBER.findall(python_bytes)
+    node_numbers = _NUMBER.findall(node_bytes)
+    apart = 0
+    for ours, theirs in zip(python_numbers, node_numbers):
+        if ours == theirs:
+            continue
+        # One unit in the last place: the same number of decimals, digits one apart as integers.
+        same_shape = b"." in ours and b"." in theirs and len(ours.split(b".")[1]) == len(theirs.split(b".")[1])
+        assert same_shape and b"e" not in (ours + theirs).lower(), f"{label}: {ours!r} against {theirs!r}"
+        assert abs(int(ours.replace(b".", b"")) - int(theirs.replace(b".", b""))) == 1, f"{label}: {ours!r} vs {theirs!r}"
+        apart += 1
+    assert apart <= max(1, len(node_numbers) // 1000), f"{label}: {apart} of {len(node_numbers)} numbers apart"
 
 
 def run_both(args, cwd):
@@ -81,7 +110,7 @@ def compare_folders(inputs, tmp_path, args):
     node_files = sorted(p.name for p in node_dir.iterdir())
     assert sorted(p.name for p in python_dir.iterdir()) == node_files and len(node_files) == len(names)
     for file in node_files:
-        assert (python_dir / file).read_bytes() == (node_dir / file).read_bytes(), f"{file} {args}: outputs differ"
+        assert_same_output((python_dir / file).read_bytes(), (node_dir / file).read_bytes(), f"{file} {args}")
 
 
 @pytest.mark.parametrize("format_name, rig", COMBINATIONS)
@@ -294,3 +323,16 @@ def test_standard_input_usage_beside_files(tmp_path):
 def test_jsonl_files_are_byte_identical(inputs, tmp_path):
     compare_folders(inputs, tmp_path, ["-f", "jsonl", "--rig", "vrm"])
     compare_folders(inputs, tmp_path / "paper", ["-f", "jsonl", "--preset", "paper", "--frame-rate", "24"])
+
+
+def test_the_output_comparison_allows_only_last_digit_ties():
+    assert_same_output(b"t,a\n0.1000,0.4425\n", b"t,a\n0.1000,0.4425\n", "same")
+    assert_same_output(b"t,a\n0.1000,0.4426\n", b"t,a\n0.1000,0.4425\n", "one tie")
+    for python_bytes, node_bytes in [
+        (b"t,a\n0.1000,0.4427\n", b"t,a\n0.1000,0.4425\n"),  # two units apart
+        (b"t,a\n0.1000,0.4426\n0.2000,0.1001\n", b"t,a\n0.1000,0.4425\n0.2000,0.1000\n"),  # two of four numbers
+        (b'{"a":0.4425}', b'{"b":0.4425}'),  # text
+        (b"0.44250", b"0.4425"),  # digits
+    ]:
+        with pytest.raises(AssertionError):
+            assert_same_output(python_bytes, node_bytes, "bad")
