@@ -46,17 +46,38 @@ export type FrameListener = (frame: Readonly<LipSyncFrame>) => void;
  * @param frame - A frame emitted by the engine.
  */
 export function copyFrame(frame: Readonly<LipSyncFrame>): LipSyncFrame {
-  const copy: LipSyncFrame = {
-    time: frame.time,
-    kiss: frame.kiss,
-    lipsClosed: frame.lipsClosed,
-    mouthOpen: frame.mouthOpen,
-  };
-  if (frame.energies) copy.energies = frame.energies.slice();
-  if (frame.features) copy.features = { ...frame.features };
-  if (frame.spectrum) copy.spectrum = frame.spectrum.slice();
-  if (frame.vowels) copy.vowels = copyVowels(frame.vowels, silentVowels());
-  return copy;
+  return copyFrameInto(frame, { time: 0, kiss: 0, lipsClosed: 0, mouthOpen: 0 });
+}
+
+/**
+ * @internal {@link copyFrame} into an earlier copy, reusing its arrays and objects where they fit (an offline
+ * analysis then allocates nothing per frame in its steady state); what `frame` lacks, `into` loses.
+ *
+ * @param frame - A frame emitted by the engine.
+ * @param into - The copy to overwrite.
+ * @returns `into`.
+ */
+export function copyFrameInto(frame: Readonly<LipSyncFrame>, into: LipSyncFrame): LipSyncFrame {
+  into.time = frame.time;
+  into.kiss = frame.kiss;
+  into.lipsClosed = frame.lipsClosed;
+  into.mouthOpen = frame.mouthOpen;
+  // Options can change between frames (engine.setOptions): what this frame lacks, its copy lacks too.
+  if (frame.energies) into.energies = copyArray(frame.energies, into.energies);
+  else if (into.energies) delete into.energies;
+  if (frame.features) into.features = Object.assign(into.features ?? {}, frame.features);
+  else if (into.features) delete into.features;
+  if (frame.spectrum) into.spectrum = copyArray(frame.spectrum, into.spectrum);
+  else if (into.spectrum) delete into.spectrum;
+  if (frame.vowels) into.vowels = copyVowels(frame.vowels, into.vowels ?? silentVowels());
+  else if (into.vowels) delete into.vowels;
+  return into;
+}
+
+function copyArray(from: Float64Array, into: Float64Array | undefined): Float64Array {
+  if (into === undefined || into.length !== from.length) return from.slice();
+  into.set(from);
+  return into;
 }
 
 /**

@@ -1,6 +1,6 @@
 import { LipSyncError } from './errors.js';
-import { LipSyncEngine, copyFrame, type FrameListener, type LipSyncFrame } from './engine.js';
-import { copyVowels, mixVowels, silentVowels } from './vowels.js';
+import { LipSyncEngine, copyFrame, copyFrameInto, type FrameListener, type LipSyncFrame } from './engine.js';
+import { mixVowels, silentVowels } from './vowels.js';
 import type { LipSyncOptions } from './options.js';
 
 /** Options of an offline analysis: the engine's options, plus whether to keep the live (causal) timing. */
@@ -142,33 +142,6 @@ export class OfflineAnalysis {
     }
     return emitted;
   }
-}
-
-/**
- * Copies a frame into an earlier copy, as {@link copyFrame} does into a new object, reusing the copy's arrays and
- * objects where they fit: the steady state of an offline analysis then allocates nothing per frame.
- */
-function copyFrameInto(frame: Readonly<LipSyncFrame>, into: LipSyncFrame): LipSyncFrame {
-  into.time = frame.time;
-  into.kiss = frame.kiss;
-  into.lipsClosed = frame.lipsClosed;
-  into.mouthOpen = frame.mouthOpen;
-  // Options can change between frames (engine.setOptions): what this frame lacks, its copy lacks too.
-  if (frame.energies) into.energies = copyArray(frame.energies, into.energies);
-  else if (into.energies) delete into.energies;
-  if (frame.features) into.features = Object.assign(into.features ?? {}, frame.features);
-  else if (into.features) delete into.features;
-  if (frame.spectrum) into.spectrum = copyArray(frame.spectrum, into.spectrum);
-  else if (into.spectrum) delete into.spectrum;
-  if (frame.vowels) into.vowels = copyVowels(frame.vowels, into.vowels ?? silentVowels());
-  else if (into.vowels) delete into.vowels;
-  return into;
-}
-
-function copyArray(from: Float64Array, into: Float64Array | undefined): Float64Array {
-  if (into === undefined || into.length !== from.length) return from.slice();
-  into.set(from);
-  return into;
 }
 
 /**
