@@ -18,7 +18,7 @@
 import { fileURLToPath } from 'node:url';
 import { DEFAULT_MODEL_TUNING } from '../src/core/default-model.js';
 import { RealFft } from '../src/core/fft.js';
-import { loadCorpus, readVisemeTable, type CorpusItem } from './lib/corpus.js';
+import { EvalError, loadCorpus, readVisemeTable, type CorpusItem } from './lib/corpus.js';
 import { engineRun } from './lib/systems.js';
 import { auc, gridLength, gridTime, poolScores, scoreItem, type ItemScore, type Track } from './lib/score.js';
 import { makeVariant } from './lib/evaluate.js';
@@ -28,18 +28,30 @@ import { resample } from './lib/variants.js';
 const EVAL_DIR = fileURLToPath(new URL('.', import.meta.url));
 Object.assign(DEFAULT_MODEL_TUNING as unknown as Record<string, unknown>, JSON.parse(process.env.TUNE ?? '{}'));
 
+/** A usage error: the message on stderr and exit code 2, no stack trace. */
+function usage(message: string): never {
+  process.stderr.write(
+    `lipsync-live: ${message}\nusage: npm run eval:voices -- [--corpus DIR]... [--variants orig,dark,bright,tel] [--warm] [--no-cue]\n`,
+  );
+  process.exit(2);
+}
+
+const VOICE_VARIANTS = ['orig', 'dark', 'bright', 'tel'];
 const args = process.argv.slice(2);
 const corpora: string[] = [];
 let variants = ['orig', 'dark', 'bright'];
 let cue = true;
 let warm = false;
 for (let i = 0; i < args.length; i++) {
-  if (args[i] === '--corpus') corpora.push(args[++i] as string);
-  else if (args[i] === '--variants') variants = (args[++i] as string).split(',');
+  const value = () => args[++i] ?? usage(`${args[i - 1]} needs a value`);
+  if (args[i] === '--corpus') corpora.push(value());
+  else if (args[i] === '--variants') variants = value().split(',');
   else if (args[i] === '--no-cue') cue = false;
   else if (args[i] === '--warm') warm = true;
-  else
-    throw new Error(`lipsync-live: unknown option ${args[i]} (known: --corpus DIR, --variants LIST, --warm, --no-cue)`);
+  else usage(`unknown option ${args[i]} (known: --corpus DIR, --variants LIST, --warm, --no-cue)`);
+}
+for (const variant of variants) {
+  if (!VOICE_VARIANTS.includes(variant)) usage(`unknown variant "${variant}" (known: ${VOICE_VARIANTS.join(', ')})`);
 }
 if (!corpora.length) corpora.push(`${EVAL_DIR}corpus`);
 const visemes = readVisemeTable(`${EVAL_DIR}visemes.json`);
@@ -69,8 +81,18 @@ const groupsOf = (item: CorpusItem) => [
 ];
 const f2 = (v: number | null) => (v === null ? '–' : v.toFixed(2));
 
-for (const dir of corpora) {
-  const corpus = loadCorpus(dir, visemes);
+// Every corpus is read before any report, so a wrong folder fails at once, with its message and no stack trace.
+const loaded = corpora.map((dir) => {
+  try {
+    return { dir, corpus: loadCorpus(dir, visemes) };
+  } catch (error) {
+    if (!(error instanceof EvalError)) throw error;
+    process.stderr.write(`${error.message}\n`);
+    process.exit(1);
+  }
+});
+
+for (const { dir, corpus } of loaded) {
   console.log(`\n## ${dir}: default per group\n`);
   console.log('| variant | group | items | open_r | lag | round_auc | closure | rest | jitter | vowel balanced |');
   console.log('|---|---|---|---|---|---|---|---|---|---|');
