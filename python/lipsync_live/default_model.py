@@ -351,7 +351,7 @@ class DefaultModel:
             if voiced_level >= 1:
                 self.voiced_onset = True
             voiced = 1 if self.voiced_onset else voiced_level
-            open_target = (
+            voiced_target = (
                 open_level * gate * jaw_weight * voiced * self._room_closure(speech_db, open_db, previous_gate, dt)
             )
 
@@ -364,6 +364,8 @@ class DefaultModel:
             closed_target = (
                 _clamp01((fricative_balance - t["fricativeStartDb"]) / t["fricativeSpanDb"]) * fricative_gate * gate
             )
+            # A sibilant or a stop's burst keeps the teeth a little apart while its energy leaves the jaw level near 0.
+            open_target = js_max(voiced_target, t["fricativeJawFloor"] * closed_target)
 
             self.smooth_open = self._follow(self.smooth_open, open_target)
             self.smooth_kiss = self._follow(self.smooth_kiss, kiss_target)

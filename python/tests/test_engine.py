@@ -161,3 +161,54 @@ def test_the_rounding_reference_never_rises_above_its_start():
     early = kiss_between(1, 2)
     assert early > 0.6
     assert kiss_between(7, 8) > 0.95 * early
+
+
+def test_a_sibilant_between_two_vowels_keeps_the_teeth_a_little_apart(monkeypatch):
+    """The fricative jaw floor (as in TypeScript's default-model test): a dense comb of sines at 3-8 kHz between two
+    vowels has nothing in the jaw band, so the jaw level alone would close the mouth; the floor keeps
+    fricativeJawFloor times the fricative weight."""
+    from types import MappingProxyType
+
+    from lipsync_live import default_model
+    from lipsync_live.default_model import DEFAULT_MODEL_TUNING
+
+    fs = 48000
+    samples = np.zeros(round(fs * 1.8))
+    n = np.arange(samples.size)
+
+    def vowel(start, end):
+        lo, hi = round(start * fs), round(end * fs)
+        for h in range(1, 27):
+            f = h * 150
+            gain = sum(1 / (1 + ((f - formant) / 120) ** 2) for formant in (800, 1200, 2500)) / h
+            samples[lo:hi] += 0.1 * gain * np.sin(2 * np.pi * f * n[lo:hi] / fs)
+
+    vowel(0.5, 0.8)
+    state, lo, hi = 7, round(0.8 * fs), round(1.0 * fs)
+    for k, f in enumerate(range(3000, 8001, 25)):
+        state = (state * 1664525 + 1013904223) % 2**32
+        phase = np.pi * (state / 2**31 - 1)
+        samples[lo:hi] += 0.003 * np.sin(2 * np.pi * f * n[lo:hi] / fs + phase)
+    vowel(1.0, 1.3)
+    signal = samples.astype(np.float32)
+
+    floor = DEFAULT_MODEL_TUNING["fricativeJawFloor"]
+    assert floor > 0
+    on = analyze_buffer(signal, fs, causal=True)
+    without = MappingProxyType({**DEFAULT_MODEL_TUNING, "fricativeJawFloor": 0})
+    monkeypatch.setattr(default_model, "DEFAULT_MODEL_TUNING", without)
+    off = analyze_buffer(signal, fs, causal=True)
+    kiss, closed, mouth = on.weights.T
+    _, closed_off, mouth_off = off.weights.T
+    # Only ever raised, only where the fricative weight is up, and the fricative weight itself unchanged.
+    assert (mouth >= mouth_off - 1e-12).all()
+    assert np.array_equal(closed, closed_off)
+    assert (closed[mouth > mouth_off + 1e-9] > 0).all()
+    hiss = (on.time > 0.86) & (on.time < 1.0)
+    assert (closed[hiss] > 0.7).all()
+    assert mouth_off[hiss].max() < 0.03
+    assert (mouth[hiss] > 0.7 * floor).all()
+    late = (on.time > 0.92) & (on.time < 1.0)
+    assert np.abs(mouth[late] - floor * closed[late]).max() < 0.005
+    assert (mouth[on.time < 0.5] == 0).all()
+    assert mouth[(on.time > 0.6) & (on.time < 0.8)].min() > 0.3

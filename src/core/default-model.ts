@@ -41,7 +41,7 @@ function nextPowerOfTwo(value: number): number {
  *   of the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not open the jaw) × a
  *   reverberation closure (in a room, whose tail holds the jaw band up through a /b/, a fall of the jaw band below
  *   its maximum of the last 50 ms closes the mouth; how reverberant the input is comes from the steepest fall of the
- *   voice heard so far);
+ *   voice heard so far); and at least a small share of the fricative weight (a sibilant keeps the teeth apart);
  * - kiss = a rounding score over its span × the gate × a little jaw-band level × a low-F1 weight (an open vowel's
  *   high F1 is no rounding). The score is the low-over-high rounding balance (rounding lowers F2 and F3) above a
  *   running reference (the median balance of the voice's vowel nuclei, which takes away spectral tilt), plus how far
@@ -429,13 +429,16 @@ export class DefaultModel {
     );
     if (voicedLevel >= 1) this.voicedOnset = true;
     const voiced = this.voicedOnset ? 1 : voicedLevel;
-    const openTarget = openLevel * gate * jawWeight * voiced * this.roomClosure(speechDb, openDb, previousGate, dt);
+    const voicedTarget = openLevel * gate * jawWeight * voiced * this.roomClosure(speechDb, openDb, previousGate, dt);
 
     const fricativeGate = hasSignal
       ? clamp01((fricativeDb - this.fricativeFloor - t.gateLowDb) / (t.gateHighDb - t.gateLowDb))
       : 0;
     const fricativeBalance = fricativeDb - openDb;
     const closedTarget = clamp01((fricativeBalance - t.fricativeStartDb) / t.fricativeSpanDb) * fricativeGate * gate;
+    // A sibilant or a stop's burst is made with the teeth a little apart, while its energy, above the jaw band, leaves
+    // the jaw level near 0: the fricative weight keeps a small opening instead of a closed mouth.
+    const openTarget = Math.max(voicedTarget, t.fricativeJawFloor * closedTarget);
 
     this.smoothOpen = this.follow(this.smoothOpen, openTarget);
     this.smoothKiss = this.follow(this.smoothKiss, kissTarget);

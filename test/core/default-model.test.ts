@@ -154,6 +154,60 @@ describe('the default preset', () => {
     expect(kissBetween(7, 8)).toBeGreaterThan(0.95 * early);
   });
 
+  it('keeps the teeth a little apart on a sibilant between two vowels (fricative jaw floor)', () => {
+    // 0.5 s of digital silence, then a vowel, an /s/ (a dense comb of sines at 3–8 kHz: nothing in the jaw band), the
+    // vowel again, silence.
+    const fs = 48000;
+    const input = new Float32Array(Math.round(fs * 1.8));
+    const vowel = (from: number, to: number) => {
+      for (let h = 1; h * 150 < 4000; h++) {
+        const f = h * 150;
+        const gain = [800, 1200, 2500].reduce((g, formant) => g + 1 / (1 + ((f - formant) / 120) ** 2), 0) / h;
+        for (let i = Math.round(from * fs); i < Math.round(to * fs); i++)
+          input[i] = (input[i] as number) + 0.1 * gain * Math.sin((2 * Math.PI * f * i) / fs);
+      }
+    };
+    vowel(0.5, 0.8);
+    const phases = noise(400, Math.PI, 7);
+    for (let k = 0; 3000 + 25 * k <= 8000; k++) {
+      const f = 3000 + 25 * k;
+      for (let i = Math.round(0.8 * fs); i < Math.round(1.0 * fs); i++)
+        input[i] = (input[i] as number) + 0.003 * Math.sin((2 * Math.PI * f * i) / fs + (phases[k] as number));
+    }
+    vowel(1.0, 1.3);
+    const run = (floor: number) => {
+      const tuning = DEFAULT_MODEL_TUNING as unknown as Record<string, number>;
+      const saved = tuning['fricativeJawFloor'] as number;
+      tuning['fricativeJawFloor'] = floor;
+      try {
+        return analyzeBuffer(input, fs, { causal: true });
+      } finally {
+        tuning['fricativeJawFloor'] = saved;
+      }
+    };
+    const on = run(DEFAULT_MODEL_TUNING.fricativeJawFloor);
+    const off = run(0);
+    expect(DEFAULT_MODEL_TUNING.fricativeJawFloor).toBeGreaterThan(0);
+    // The floor only ever raises the mouth, and only where the fricative weight is up.
+    on.forEach((f, i) => {
+      const without = off[i] as LipSyncFrame;
+      expect(f.mouthOpen).toBeGreaterThanOrEqual(without.mouthOpen - 1e-12);
+      expect(f.lipsClosed).toBe(without.lipsClosed);
+      if (f.mouthOpen > without.mouthOpen + 1e-9) expect(f.lipsClosed).toBeGreaterThan(0);
+    });
+    const inHiss = (frames: LipSyncFrame[]) => frames.filter((f) => f.time > 0.86 && f.time < 1.0);
+    for (const f of inHiss(on)) expect(f.lipsClosed).toBeGreaterThan(0.7);
+    expect(Math.max(...inHiss(off).map((f) => f.mouthOpen))).toBeLessThan(0.03);
+    const floor = DEFAULT_MODEL_TUNING.fricativeJawFloor;
+    for (const f of inHiss(on)) expect(f.mouthOpen).toBeGreaterThan(0.7 * floor);
+    // Once the vowel's release has gone, the mouth sits at the floor times the fricative weight.
+    for (const f of on.filter((f) => f.time > 0.92 && f.time < 1.0))
+      expect(f.mouthOpen).toBeCloseTo(floor * f.lipsClosed, 2);
+    // The vowels around it and the silence are untouched.
+    for (const f of on.filter((f) => f.time < 0.5)) expect(f.mouthOpen).toBe(0);
+    expect(Math.min(...on.filter((f) => f.time > 0.6 && f.time < 0.8).map((f) => f.mouthOpen))).toBeGreaterThan(0.3);
+  });
+
   it('maps a quiet and a loud input to the same mouth (automatic level)', () => {
     const times = grid(4.3);
     const reference = holdAt(analyzeBuffer(speech.samples, 48000), times, 'mouthOpen');
@@ -245,16 +299,22 @@ describe('the reverberation closure', () => {
       sampleRate: number;
       samples: number[];
     };
-  /** mouthOpen per frame, with the closure as tuned or switched off (a dip that never starts). */
+  /**
+   * mouthOpen per frame, with the closure as tuned or switched off (a dip that never starts). The fricative jaw floor
+   * is off in both, so that what is compared is the closure alone (the floor lifts a closed mouth on a sibilant).
+   */
   const open = (name: string, off: boolean) => {
     const { sampleRate, samples } = vector(name);
     const tuning = DEFAULT_MODEL_TUNING as unknown as Record<string, number>;
     const saved = tuning['closureDipStartDb'] as number;
+    const savedFloor = tuning['fricativeJawFloor'] as number;
     if (off) tuning['closureDipStartDb'] = 1e9;
+    tuning['fricativeJawFloor'] = 0;
     try {
       return analyzeBuffer(Float32Array.from(samples), sampleRate, { causal: true }).map((f) => f.mouthOpen);
     } finally {
       tuning['closureDipStartDb'] = saved;
+      tuning['fricativeJawFloor'] = savedFloor;
     }
   };
 

@@ -125,6 +125,16 @@ export const DEFAULT_MODEL_TABLE = {
   /** Span of the fricative balance from lipsClosed 0 to 1, in dB. */
   fricativeSpanDb: 15,
   /**
+   * Share of the fricative weight (the lipsClosed target, 0–1) that mouthOpen keeps at least, so 0 switches it off. A
+   * sibilant, a stop's burst or an /h/ is made with the teeth a little apart, but its energy lies above the jaw band, so
+   * the jaw level alone reads a closed mouth (the eval's targets give these consonants a slightly open jaw, 0.35 of an
+   * open vowel's). Measured (live, pooled open_r, 2026-12-17): 0.1 raised corpus-dev 0.712 → 0.730, eval/corpus 0.759 →
+   * 0.770, eval/corpus-real 0.675 → 0.681 and corpus-real-dev 0.628 → 0.630, and every microphone variant alike, rest
+   * staying ≥ 0.99; 0.15 and 0.2 gave corpus-dev 0.738 / 0.744 but rest 0.978 / 0.972 on corpus-real-dev (the /s/ of a
+   * file's first word, heard before its aligned start).
+   */
+  fricativeJawFloor: 0.1,
+  /**
    * Kiss also needs some jaw-band level (a voiced vowel, not a nasal murmur before speech): it is scaled by
    * the jaw-band level (0–1 over the open range) times this gain, clamped to 1; 0 switches the factor off.
    */
