@@ -52,8 +52,12 @@ export const DEFAULT_MODEL_TABLE = {
    * the scored targets (open 1, open-rounded 0.7, other 0.35, rounded 0.2) averaged over the phones each class holds on the
    * development sets (e: /ɛ eɪ/ and Spanish e; o: /ɔ oʊ/ and Spanish o). A least-squares fit of the targets on the mix gave
    * about a 0.75, i 0.33, u 0.24, e 0.54, o 0.42 (shrunk by the classifier's errors); the spread below measured 0.01 higher.
+   * o was 0.45 (the plain mean of /ɔ/ 0.7 and /oʊ/ 0.2) until 2026-12-17; weighted by how often each is heard on the
+   * development sets (/oʊ/ and Spanish o five times as often as /ɔ/) it is 0.28, and 0.3 measured better (live, pooled
+   * open_r: corpus-real-dev 0.630 → 0.635, corpus-dev 0.730 → 0.732, eval/corpus 0.770 → 0.771, eval/corpus-real 0.681
+   * both; jitter 1.23 → 1.21 on corpus-real-dev); 0.2 was no better.
    */
-  vowelJawOpenness: { a: 1, i: 0.35, u: 0.2, e: 0.7, o: 0.45 },
+  vowelJawOpenness: { a: 1, i: 0.35, u: 0.2, e: 0.7, o: 0.3 },
   /** Voicing band used for the speech gate and level, in Hz. */
   speechBand: [250, 4000],
   /** How fast the noise floor may rise during speech, in dB/s (it falls at once). */
