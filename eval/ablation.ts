@@ -26,6 +26,7 @@ const ABLATIONS: readonly {
   { name: 'no first-formant weight', overrides: { f1Floor: 1 } },
   { name: 'jaw weight without the vowel openness (bands only)', overrides: { vowelJawShare: 0 } },
   { name: 'no reverberation closure', overrides: { closureDipStartDb: 1e9 } },
+  { name: 'no fricative jaw floor (a sibilant may close the mouth)', overrides: { fricativeJawFloor: 0 } },
   { name: 'no relative gate (peak assumption, 35 dB rule)', overrides: { initialPeakDb: -200, relativeGateDb: 200 } },
   { name: 'no noise-floor gate', overrides: { gateLowDb: -200, gateHighDb: -190 } },
   {
