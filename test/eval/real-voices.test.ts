@@ -1,17 +1,8 @@
-import { spawnSync } from 'node:child_process';
 import { join } from 'node:path';
-import { fileURLToPath } from 'node:url';
 import { describe, expect, it } from 'vitest';
+import { ROOT, runEvalScript } from '../helpers/eval-script.js';
 
-const ROOT = fileURLToPath(new URL('../..', import.meta.url));
-
-const runVoices = (args: string[]) =>
-  spawnSync(process.execPath, [join(ROOT, 'scripts/run-ts.mjs'), 'eval/real-voices.ts', ...args], {
-    cwd: ROOT,
-    encoding: 'utf8',
-    timeout: 120_000,
-    killSignal: 'SIGKILL',
-  });
+const runVoices = (args: string[]) => runEvalScript('eval/real-voices.ts', args);
 
 describe('npm run eval:voices (processes)', () => {
   it('refuses a bad command line with a prefixed message, its usage and exit code 2, before any work', () => {

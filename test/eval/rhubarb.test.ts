@@ -1,4 +1,3 @@
-import { spawnSync } from 'node:child_process';
 import {
   chmodSync,
   copyFileSync,
@@ -14,6 +13,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { afterAll, describe, expect, it } from 'vitest';
+import { runEvalScript } from '../helpers/eval-script.js';
 import { decodeWav, loadCorpus, readVisemeTable, type CorpusItem } from '../../eval/lib/corpus.js';
 import {
   checkRhubarb,
@@ -286,13 +286,7 @@ console.log('0.00\\tX');`,
 });
 
 describe('npm run eval with --rhubarb (processes)', () => {
-  const runEval = (args: string[]) =>
-    spawnSync(process.execPath, [join(ROOT, 'scripts/run-ts.mjs'), 'eval/run.ts', ...args], {
-      cwd: ROOT,
-      encoding: 'utf8',
-      timeout: 120_000,
-      killSignal: 'SIGKILL',
-    });
+  const runEval = (args: string[]) => runEvalScript('eval/run.ts', args);
 
   it('fails at once, with a prefixed message and no stack trace, when the binary is not there', () => {
     const run = runEval(['--rhubarb', join(scratch, 'missing-rhubarb')]);
