@@ -7,8 +7,8 @@
  *   --out DIR      results folder (default eval/results)
  *   --no-wawa      skip wawa-lipsync in Chromium (it plays every file in real time)
  *   --variants a,b variants to run (default all: orig,44k1,48k,white20,speech20,formants85,formants120,
- *                  and the microphone variants laptop,reverb,talker20,up44k1,up48k,warm20, which score only default,
- *                  default (offline), paper and the volume baseline)
+ *                  and the microphone and session variants laptop,reverb,talker20,up44k1,up48k,down8k,fast130,warm20,
+ *                  which score only default, default (offline), paper and the volume baseline)
  *   --zero-phase   also score `default (zero-phase)`, a forward-backward alternative to the offline shift
  *   --plot ID      item drawn in the SVG (default: the first item)
  *   --rhubarb PATH also run this Rhubarb Lip Sync binary over every original item, with its phonetic recogniser and,

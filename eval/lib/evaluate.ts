@@ -22,6 +22,7 @@ import {
 import {
   addNoise,
   convolve,
+  FAST_TEMPO,
   filterCascade,
   laptopMicrophoneFilters,
   LAPTOP_MICROPHONE,
@@ -36,6 +37,7 @@ import {
   seedFor,
   speechPower,
   speechShapedNoise,
+  timeStretch,
   whiteNoise,
 } from './variants.js';
 
@@ -63,6 +65,8 @@ export const VARIANT_NAMES = [
   'talker20',
   'up44k1',
   'up48k',
+  'down8k',
+  'fast130',
   'warm20',
 ] as const;
 /** One of {@link VARIANT_NAMES}. */
@@ -85,20 +89,45 @@ export const VARIANT_DOC: Readonly<Record<VariantName, string>> = {
   up44k1:
     'only the items below 44.1 kHz (8/16 kHz recordings), resampled to 44100 Hz: what a browser’s 44.1 kHz context makes of them',
   up48k: 'only the items below 44.1 kHz, resampled to 48000 Hz',
+  fast130: `fast speech: played ${FAST_TEMPO}× as fast with its pitch and formants kept (WSOLA time-compression, labels compressed), so every phone, closures included, lasts ${Math.round(100 - 100 / FAST_TEMPO)} % less`,
+  down8k:
+    'only the items above 8 kHz (16–48 kHz recordings), resampled to 8000 Hz: the same voices through a telephone or narrowband VoIP line, nothing above 4 kHz',
   warm20: `a long session: each item heard after up to ${LEAD_IN_SECONDS} s of the same voice (its other items at the same rate, in corpus order, joined; none for a voice of one item), only the item scored`,
 };
 
-/** The variants of a user's microphone, room and session (recorded-speech conditions), scored on the core systems only. */
-export const MIC_VARIANTS: readonly VariantName[] = ['laptop', 'reverb', 'talker20', 'up44k1', 'up48k', 'warm20'];
+/** The variants of a user's microphone, line, room, session and speaking rate (recorded-speech conditions), scored on the core systems only. */
+export const MIC_VARIANTS: readonly VariantName[] = [
+  'laptop',
+  'reverb',
+  'talker20',
+  'up44k1',
+  'up48k',
+  'down8k',
+  'fast130',
+  'warm20',
+];
+
+/** Sample rate of the `down8k` variant (a telephone line), in Hz. */
+export const TELEPHONE_RATE = 8000;
 
 /** Frequency factor of each formant-scaling variant. */
 export const FORMANT_SCALE: Readonly<Partial<Record<VariantName, number>>> = { formants85: 0.85, formants120: 1.2 };
 
 /**
- * Makes one variant of every item (of the items below 44.1 kHz for `up44k1` and `up48k`); labels are unchanged
- * except for the formant-scaling variants.
+ * Makes one variant of every item (of the items below 44.1 kHz for `up44k1` and `up48k`, of those above 8 kHz for
+ * `down8k`); labels are unchanged except for the formant-scaling variants.
  */
 export function makeVariant(items: readonly CorpusItem[], variant: VariantName): CorpusItem[] {
+  if (variant === 'down8k') {
+    return items
+      .filter((item) => item.sampleRate > TELEPHONE_RATE)
+      .map((item) => ({
+        ...item,
+        samples: resample(item.samples, item.sampleRate, TELEPHONE_RATE),
+        sampleRate: TELEPHONE_RATE,
+        variant,
+      }));
+  }
   if (variant === 'up44k1' || variant === 'up48k') {
     const rate = variant === 'up44k1' ? 44100 : 48000;
     return items
@@ -114,6 +143,15 @@ export function makeVariant(items: readonly CorpusItem[], variant: VariantName):
       samples = resample(samples, sampleRate * scale, sampleRate);
       const labels = item.labels.map((phone) => ({ ...phone, start: phone.start / scale, end: phone.end / scale }));
       return { ...item, samples, sampleRate, variant, labels, duration: item.duration / scale };
+    }
+    if (variant === 'fast130') {
+      samples = timeStretch(samples, sampleRate, FAST_TEMPO);
+      const labels = item.labels.map((phone) => ({
+        ...phone,
+        start: phone.start / FAST_TEMPO,
+        end: phone.end / FAST_TEMPO,
+      }));
+      return { ...item, samples, sampleRate, variant, labels, duration: item.duration / FAST_TEMPO };
     }
     if (variant === '44k1' || variant === '48k') {
       const rate = variant === '44k1' ? 44100 : 48000;

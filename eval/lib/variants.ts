@@ -409,3 +409,65 @@ export function leadInFor(
   }
   return out.subarray(0, filled);
 }
+
+/** Tempo of the `fast130` variant: the speech played this many times as fast, its pitch and formants kept. */
+export const FAST_TEMPO = 1.3;
+
+/** The time-compression's frames: each 30 ms long (Hann), laid down every 15 ms, each placed within ±8 ms. */
+export const TIME_STRETCH = { frameS: 0.03, searchS: 0.008 } as const;
+
+/**
+ * Plays `samples` `tempo` times as fast without changing pitch or formants, by waveform-similarity overlap-add
+ * (WSOLA, Verhelst and Roelands 1993): output frames of 30 ms (periodic Hann, 50 % overlap, so the windows sum to 1)
+ * are cut from the input around `tempo` times their output position, each shifted by up to ±8 ms to where the input
+ * best continues the frame laid down before it (the largest cross-correlation over the overlap), so the pitch periods
+ * line up and nothing is resampled. The result is `length / tempo` samples long; deterministic.
+ *
+ * @param samples - Input samples.
+ * @param sampleRate - Their rate in Hz.
+ * @param tempo - Speed factor (> 0; 1.3 = 30 % faster, every duration ÷ 1.3).
+ */
+export function timeStretch(samples: Float32Array, sampleRate: number, tempo: number): Float32Array {
+  if (!(tempo > 0)) throw new RangeError(`tempo must be > 0 (got ${tempo})`);
+  const frame = 2 * Math.max(1, Math.round((sampleRate * TIME_STRETCH.frameS) / 2));
+  const hop = frame / 2;
+  const search = Math.round(sampleRate * TIME_STRETCH.searchS);
+  const outLength = Math.round(samples.length / tempo);
+  const out = new Float64Array(outLength + frame);
+  const windowSum = new Float64Array(outLength + frame);
+  const window = Float64Array.from({ length: frame }, (_, n) => 0.5 - 0.5 * Math.cos((2 * Math.PI * n) / frame));
+  const at = (index: number) => (index >= 0 && index < samples.length ? (samples[index] as number) : 0);
+  let previous = -1;
+  for (let position = 0; position < outLength; position += hop) {
+    const nominal = Math.round(position * tempo);
+    let start = nominal;
+    if (previous >= 0) {
+      // The input that would have followed the last frame laid down: the new frame should start like it.
+      const continuation = previous + hop;
+      let best = -Infinity;
+      for (let shift = -search; shift <= search; shift++) {
+        const candidate = nominal + shift;
+        if (candidate < 0) continue;
+        let correlation = 0;
+        for (let n = 0; n < hop; n++) correlation += at(candidate + n) * at(continuation + n);
+        if (correlation > best) {
+          best = correlation;
+          start = candidate;
+        }
+      }
+    }
+    for (let n = 0; n < frame; n++) {
+      const w = window[n] as number;
+      out[position + n] = (out[position + n] as number) + w * at(start + n);
+      windowSum[position + n] = (windowSum[position + n] as number) + w;
+    }
+    previous = start;
+  }
+  const result = new Float32Array(outLength);
+  for (let n = 0; n < outLength; n++) {
+    const sum = windowSum[n] as number;
+    // Only the first half frame has a window sum below 1 (no frame before it).
+    result[n] = sum > 1e-3 ? (out[n] as number) / Math.max(sum, 1) : 0;
+  }
+  return result;
+}

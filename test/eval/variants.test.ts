@@ -11,6 +11,7 @@ import {
   ROOM,
   secondTalkerIndex,
   speechPower,
+  timeStretch,
 } from '../../eval/lib/variants.js';
 import { makeVariant, MIC_VARIANTS, VARIANT_DOC } from '../../eval/lib/evaluate.js';
 import type { CorpusItem } from '../../eval/lib/corpus.js';
@@ -149,6 +150,22 @@ describe('makeVariant for the microphone variants', () => {
     }
   });
 
+  it('resamples only the items above 8 kHz to 8 kHz in down8k, band-limited to 4 kHz', () => {
+    const out = makeVariant(items, 'down8k');
+    expect(out.map((i) => i.id)).toEqual(['b', 'c']);
+    for (const i of out) {
+      expect(i.sampleRate).toBe(8000);
+      expect(i.samples.length).toBe(8000);
+    }
+    // A 6 kHz tone does not survive a telephone line; a 1 kHz tone does, at its level.
+    const rms = (x: Float32Array) => Math.sqrt(x.subarray(800, 7200).reduce((sum, v) => sum + v * v, 0) / 6400);
+    const through = (hz: number) =>
+      rms((makeVariant([item('t', 'v', 16000, hz, 1)], 'down8k')[0] as CorpusItem).samples);
+    expect(through(1000)).toBeCloseTo(Math.SQRT1_2, 2);
+    expect(through(6000)).toBeLessThan(0.01);
+    expect(MIC_VARIANTS).toContain('down8k');
+  });
+
   it('keeps every item, its rate, length and labels in laptop, reverb and talker20, deterministically', () => {
     for (const variant of ['laptop', 'reverb', 'talker20'] as const) {
       const out = makeVariant(items, variant);
@@ -194,5 +211,55 @@ describe('warm20: a long session before the item', () => {
     expect(first.duration).toBe(1);
     expect((out[2] as CorpusItem).leadInSeconds).toBe(0);
     expect(MIC_VARIANTS).toContain('warm20');
+  });
+});
+
+describe('fast130: fast speech by WSOLA time-compression', () => {
+  /** Frequency of a signal from its upward zero crossings, in Hz. */
+  const frequency = (x: Float32Array, rate: number) => {
+    const crossings: number[] = [];
+    for (let n = 1; n < x.length; n++) if ((x[n - 1] as number) < 0 && (x[n] as number) >= 0) crossings.push(n);
+    return ((crossings.length - 1) * rate) / ((crossings.at(-1) as number) - (crossings[0] as number));
+  };
+  const rms = (x: Float32Array) => Math.sqrt(x.reduce((sum, v) => sum + v * v, 0) / x.length);
+
+  it('shortens a tone by the tempo and keeps its pitch and level', () => {
+    for (const rate of [8000, 16000, 48000]) {
+      const input = tone(rate, 210, 1);
+      const out = timeStretch(input, rate, 1.3);
+      expect(out.length).toBe(Math.round(rate / 1.3));
+      // Away from the first half frame (no frame before it):
+      const body = out.subarray(Math.round(0.03 * rate), out.length - Math.round(0.03 * rate));
+      expect(frequency(body, rate)).toBeCloseTo(210, 0);
+      expect(rms(body)).toBeCloseTo(Math.SQRT1_2, 1);
+    }
+  });
+
+  it('keeps a pulse train’s period (a voice’s pitch) instead of resampling it', () => {
+    const rate = 16000;
+    const period = 100; // 160 Hz
+    const input = Float32Array.from({ length: rate }, (_, n) => (n % period === 0 ? 1 : 0));
+    const out = timeStretch(input, rate, 1.3);
+    const pulses: number[] = [];
+    for (let n = 1000; n < out.length - 1000; n++) if ((out[n] as number) > 0.5) pulses.push(n);
+    const gaps = pulses.slice(1).map((p, k) => p - (pulses[k] as number));
+    expect(gaps.length).toBeGreaterThan(50);
+    // Where two frames overlap, a pulse may sit one frame's shift off; the typical gap is the period.
+    const sorted = [...gaps].sort((a, b) => a - b);
+    expect(sorted[sorted.length >> 1]).toBe(period);
+  });
+
+  it('is deterministic, rejects a tempo ≤ 0, and compresses the labels and the duration by the tempo', () => {
+    const input = tone(16000, 300, 1);
+    expect(timeStretch(input, 16000, 1.3)).toEqual(timeStretch(input, 16000, 1.3));
+    expect(() => timeStretch(input, 16000, 0)).toThrow(RangeError);
+    const items = [item('a', 'v1', 16000, 300)];
+    const out = makeVariant(items, 'fast130')[0] as CorpusItem;
+    expect(out.samples.length).toBe(Math.round(16000 / 1.3));
+    expect(out.duration).toBeCloseTo(1 / 1.3, 9);
+    expect(out.labels.map((l) => [l.start, l.end])).toEqual(
+      (items[0] as CorpusItem).labels.map((l) => [l.start / 1.3, l.end / 1.3]),
+    );
+    expect(MIC_VARIANTS).toContain('fast130');
   });
 });
