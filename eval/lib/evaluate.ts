@@ -51,6 +51,8 @@ export const GAMMA_GRID = [0.6, 0.7, 0.8, 0.9, 1, 1.1, 1.2, 1.3, 1.4] as const;
 /** Signal-to-noise ratio of the noisy variants, in dB (speech power over noise power). */
 export const NOISE_SNR_DB = 20;
 
+// The microphone, line, room, session and speaking-rate variants: the last of VARIANT_NAMES, and MIC_VARIANTS.
+const MIC_VARIANT_NAMES = ['laptop', 'reverb', 'talker20', 'up44k1', 'up48k', 'down8k', 'fast130', 'warm20'] as const;
 /** The variants the harness derives from a corpus. */
 export const VARIANT_NAMES = [
   'orig',
@@ -60,14 +62,7 @@ export const VARIANT_NAMES = [
   'speech20',
   'formants85',
   'formants120',
-  'laptop',
-  'reverb',
-  'talker20',
-  'up44k1',
-  'up48k',
-  'down8k',
-  'fast130',
-  'warm20',
+  ...MIC_VARIANT_NAMES,
 ] as const;
 /** One of {@link VARIANT_NAMES}. */
 export type VariantName = (typeof VARIANT_NAMES)[number];
@@ -96,16 +91,7 @@ export const VARIANT_DOC: Readonly<Record<VariantName, string>> = {
 };
 
 /** The variants of a user's microphone, line, room, session and speaking rate (recorded-speech conditions), scored on the core systems only. */
-export const MIC_VARIANTS: readonly VariantName[] = [
-  'laptop',
-  'reverb',
-  'talker20',
-  'up44k1',
-  'up48k',
-  'down8k',
-  'fast130',
-  'warm20',
-];
+export const MIC_VARIANTS: readonly VariantName[] = MIC_VARIANT_NAMES;
 
 /** Sample rate of the `down8k` variant (a telephone line), in Hz. */
 export const TELEPHONE_RATE = 8000;
