@@ -33,10 +33,12 @@ import {
   roomImpulseResponse,
   ROOM,
   SECOND_TALKER_DB,
+  TELEPHONE_LINE,
   secondTalkerIndex,
   seedFor,
   speechPower,
   speechShapedNoise,
+  telephoneLineFilters,
   timeStretch,
   whiteNoise,
 } from './variants.js';
@@ -85,8 +87,7 @@ export const VARIANT_DOC: Readonly<Record<VariantName, string>> = {
     'only the items below 44.1 kHz (8/16 kHz recordings), resampled to 44100 Hz: what a browser’s 44.1 kHz context makes of them',
   up48k: 'only the items below 44.1 kHz, resampled to 48000 Hz',
   fast130: `fast speech: played ${FAST_TEMPO}× as fast with its pitch and formants kept (WSOLA time-compression, labels compressed), so every phone, closures included, lasts ${Math.round(100 - 100 / FAST_TEMPO)} % less`,
-  down8k:
-    'only the items above 8 kHz (16–48 kHz recordings), resampled to 8000 Hz: the same voices through a telephone or narrowband VoIP line, nothing above 4 kHz',
+  down8k: `only the items above 8 kHz (16–48 kHz recordings), resampled to 8000 Hz and band-passed ${TELEPHONE_LINE.highPassHz}–${TELEPHONE_LINE.lowPassHz} Hz: the same voices through a telephone line`,
   warm20: `a long session: each item heard after up to ${LEAD_IN_SECONDS} s of the same voice (its other items at the same rate, in corpus order, joined; none for a voice of one item), only the item scored`,
 };
 
@@ -105,11 +106,12 @@ export const FORMANT_SCALE: Readonly<Partial<Record<VariantName, number>>> = { f
  */
 export function makeVariant(items: readonly CorpusItem[], variant: VariantName): CorpusItem[] {
   if (variant === 'down8k') {
+    const line = telephoneLineFilters(TELEPHONE_RATE);
     return items
       .filter((item) => item.sampleRate > TELEPHONE_RATE)
       .map((item) => ({
         ...item,
-        samples: resample(item.samples, item.sampleRate, TELEPHONE_RATE),
+        samples: filterCascade(resample(item.samples, item.sampleRate, TELEPHONE_RATE), line),
         sampleRate: TELEPHONE_RATE,
         variant,
       }));

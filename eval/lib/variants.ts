@@ -410,6 +410,19 @@ export function leadInFor(
   return out.subarray(0, filled);
 }
 
+/**
+ * A telephone line's band (the voice band of ITU-T G.712): a second-order Butterworth high-pass at 300 Hz and two
+ * second-order Butterworth low-passes at 3.4 kHz. At 8 kHz: −3 dB at 300 Hz, −6 dB at 3.4 kHz, −16 dB at 3.6 kHz,
+ * −39 dB at 3.8 kHz (`responseDb`).
+ */
+export const TELEPHONE_LINE = { highPassHz: 300, lowPassHz: 3400 } as const;
+
+/** The filters of {@link TELEPHONE_LINE} at `sampleRate` (for {@link filterCascade}). */
+export function telephoneLineFilters(sampleRate: number): Biquad[] {
+  const lowPassStage = lowPass(TELEPHONE_LINE.lowPassHz, sampleRate);
+  return [highPass(TELEPHONE_LINE.highPassHz, sampleRate), lowPassStage, lowPassStage];
+}
+
 /** Tempo of the `fast130` variant: the speech played this many times as fast, its pitch and formants kept. */
 export const FAST_TEMPO = 1.3;
 

@@ -11,6 +11,7 @@ import {
   ROOM,
   secondTalkerIndex,
   speechPower,
+  telephoneLineFilters,
   timeStretch,
 } from '../../eval/lib/variants.js';
 import { makeVariant, MIC_VARIANTS, VARIANT_DOC } from '../../eval/lib/evaluate.js';
@@ -150,7 +151,7 @@ describe('makeVariant for the microphone variants', () => {
     }
   });
 
-  it('resamples only the items above 8 kHz to 8 kHz in down8k, band-limited to 4 kHz', () => {
+  it('resamples only the items above 8 kHz to 8 kHz in down8k, through a 300–3400 Hz telephone band', () => {
     const out = makeVariant(items, 'down8k');
     expect(out.map((i) => i.id)).toEqual(['b', 'c']);
     for (const i of out) {
@@ -163,6 +164,13 @@ describe('makeVariant for the microphone variants', () => {
       rms((makeVariant([item('t', 'v', 16000, hz, 1)], 'down8k')[0] as CorpusItem).samples);
     expect(through(1000)).toBeCloseTo(Math.SQRT1_2, 2);
     expect(through(6000)).toBeLessThan(0.01);
+    // The line's band: 300 Hz … 3.4 kHz at −3 / −6 dB, nothing left of 100 Hz or 3.8 kHz.
+    const line = telephoneLineFilters(8000);
+    expect(responseDb(line, 300, 8000)).toBeCloseTo(-3, 0);
+    expect(responseDb(line, 3400, 8000)).toBeCloseTo(-6, 0);
+    expect(responseDb(line, 100, 8000)).toBeLessThan(-15);
+    expect(responseDb(line, 3800, 8000)).toBeLessThan(-30);
+    expect(through(3800)).toBeLessThan(0.02);
     expect(MIC_VARIANTS).toContain('down8k');
   });
 
