@@ -38,8 +38,9 @@ import {
   seedFor,
   speechPower,
   speechShapedNoise,
+  stretchedTime,
   telephoneLineFilters,
-  timeStretch,
+  timeStretchWithMap,
   whiteNoise,
 } from './variants.js';
 
@@ -86,7 +87,7 @@ export const VARIANT_DOC: Readonly<Record<VariantName, string>> = {
   up44k1:
     'only the items below 44.1 kHz (8/16 kHz recordings), resampled to 44100 Hz: what a browser’s 44.1 kHz context makes of them',
   up48k: 'only the items below 44.1 kHz, resampled to 48000 Hz',
-  fast130: `fast speech: played ${FAST_TEMPO}× as fast with its pitch and formants kept (WSOLA time-compression, labels compressed), so every phone, closures included, lasts ${Math.round(100 - 100 / FAST_TEMPO)} % less`,
+  fast130: `fast speech: played ${FAST_TEMPO}× as fast with its pitch and formants kept (WSOLA time-compression, labels through its time map), so every phone, closures included, lasts ${Math.round(100 - 100 / FAST_TEMPO)} % less`,
   down8k: `only the items above 8 kHz (16–48 kHz recordings), resampled to 8000 Hz and band-passed ${TELEPHONE_LINE.highPassHz}–${TELEPHONE_LINE.lowPassHz} Hz: the same voices through a telephone line`,
   warm20: `a long session: each item heard after up to ${LEAD_IN_SECONDS} s of the same voice (its other items at the same rate, in corpus order, joined; none for a voice of one item), only the item scored`,
 };
@@ -133,13 +134,15 @@ export function makeVariant(items: readonly CorpusItem[], variant: VariantName):
       return { ...item, samples, sampleRate, variant, labels, duration: item.duration / scale };
     }
     if (variant === 'fast130') {
-      samples = timeStretch(samples, sampleRate, FAST_TEMPO);
-      const labels = item.labels.map((phone) => ({
-        ...phone,
-        start: phone.start / FAST_TEMPO,
-        end: phone.end / FAST_TEMPO,
-      }));
-      return { ...item, samples, sampleRate, variant, labels, duration: item.duration / FAST_TEMPO };
+      const stretched = timeStretchWithMap(samples, sampleRate, FAST_TEMPO);
+      // The labels through the frames' own time map: WSOLA moves events by up to 8 ms against t / tempo.
+      const duration = item.duration / FAST_TEMPO;
+      const moved = (seconds: number) =>
+        seconds >= item.duration
+          ? duration
+          : Math.min(duration, stretchedTime(stretched, seconds, sampleRate, FAST_TEMPO));
+      const labels = item.labels.map((phone) => ({ ...phone, start: moved(phone.start), end: moved(phone.end) }));
+      return { ...item, samples: stretched.samples, sampleRate, variant, labels, duration };
     }
     if (variant === '44k1' || variant === '48k') {
       const rate = variant === '44k1' ? 44100 : 48000;

@@ -429,18 +429,29 @@ export const FAST_TEMPO = 1.3;
 /** The time-compression's frames: each 30 ms long (Hann), laid down every 15 ms, each placed within ±8 ms. */
 export const TIME_STRETCH = { frameS: 0.03, searchS: 0.008 } as const;
 
+/** A time-compressed signal and where each of its frames came from. */
+export interface StretchedAudio {
+  /** The output samples (`round(length / tempo)` of them). */
+  readonly samples: Float32Array;
+  /** Centre of each frame in the input, in samples. */
+  readonly inputCentres: Float64Array;
+  /** Centre of the same frame in the output, in samples. */
+  readonly outputCentres: Float64Array;
+}
+
 /**
  * Plays `samples` `tempo` times as fast without changing pitch or formants, by waveform-similarity overlap-add
  * (WSOLA, Verhelst and Roelands 1993): output frames of 30 ms (periodic Hann, 50 % overlap, so the windows sum to 1)
  * are cut from the input around `tempo` times their output position, each shifted by up to ±8 ms to where the input
  * best continues the frame laid down before it (the largest cross-correlation over the overlap), so the pitch periods
- * line up and nothing is resampled. The result is `length / tempo` samples long; deterministic.
+ * line up and nothing is resampled. Deterministic. The shifts move events by up to 8 ms against `t / tempo`, so the
+ * frames' centres are returned too: {@link stretchedTime} maps a time through them.
  *
  * @param samples - Input samples.
  * @param sampleRate - Their rate in Hz.
  * @param tempo - Speed factor (> 0; 1.3 = 30 % faster, every duration ÷ 1.3).
  */
-export function timeStretch(samples: Float32Array, sampleRate: number, tempo: number): Float32Array {
+export function timeStretchWithMap(samples: Float32Array, sampleRate: number, tempo: number): StretchedAudio {
   if (!(tempo > 0)) throw new RangeError(`tempo must be > 0 (got ${tempo})`);
   const frame = 2 * Math.max(1, Math.round((sampleRate * TIME_STRETCH.frameS) / 2));
   const hop = frame / 2;
@@ -450,15 +461,21 @@ export function timeStretch(samples: Float32Array, sampleRate: number, tempo: nu
   const windowSum = new Float64Array(outLength + frame);
   const window = Float64Array.from({ length: frame }, (_, n) => 0.5 - 0.5 * Math.cos((2 * Math.PI * n) / frame));
   const at = (index: number) => (index >= 0 && index < samples.length ? (samples[index] as number) : 0);
+  const frames = Math.ceil(outLength / hop);
+  const inputCentres = new Float64Array(frames);
+  const outputCentres = new Float64Array(frames);
   let previous = -1;
-  for (let position = 0; position < outLength; position += hop) {
+  for (let index = 0, position = 0; position < outLength; index++, position += hop) {
     const nominal = Math.round(position * tempo);
     let start = nominal;
     if (previous >= 0) {
       // The input that would have followed the last frame laid down: the new frame should start like it.
       const continuation = previous + hop;
       let best = -Infinity;
-      for (let shift = -search; shift <= search; shift++) {
+      // Shifts in the order 0, +1, −1, +2, …: of equal candidates (silence) the one nearest the nominal wins, so the
+      // output keeps the nominal timing wherever the input gives no reason to move.
+      for (let k = 0; k <= 2 * search; k++) {
+        const shift = k % 2 === 1 ? (k + 1) / 2 : -k / 2;
         const candidate = nominal + shift;
         if (candidate < 0) continue;
         let correlation = 0;
@@ -474,6 +491,8 @@ export function timeStretch(samples: Float32Array, sampleRate: number, tempo: nu
       out[position + n] = (out[position + n] as number) + w * at(start + n);
       windowSum[position + n] = (windowSum[position + n] as number) + w;
     }
+    inputCentres[index] = start + hop;
+    outputCentres[index] = position + hop;
     previous = start;
   }
   const result = new Float32Array(outLength);
@@ -482,5 +501,36 @@ export function timeStretch(samples: Float32Array, sampleRate: number, tempo: nu
     // Only the first half frame has a window sum below 1 (no frame before it).
     result[n] = sum > 1e-3 ? (out[n] as number) / Math.max(sum, 1) : 0;
   }
-  return result;
+  return { samples: result, inputCentres, outputCentres };
+}
+
+/** {@link timeStretchWithMap}'s samples alone. */
+export function timeStretch(samples: Float32Array, sampleRate: number, tempo: number): Float32Array {
+  return timeStretchWithMap(samples, sampleRate, tempo).samples;
+}
+
+/**
+ * Where an input time lands in a time-compressed signal: linear between the centres of the frames around it (their
+ * input centres rise with the frames, since a frame's step, tempo × 15 ms, is larger than twice its ±8 ms shift), and
+ * `t / tempo` before the first centre and after the last one.
+ *
+ * @param stretched - The output of {@link timeStretchWithMap}.
+ * @param seconds - A time in the input, in s.
+ * @param sampleRate - The rate in Hz.
+ * @param tempo - The tempo it was compressed with.
+ * @returns The time in the output, in s.
+ */
+export function stretchedTime(stretched: StretchedAudio, seconds: number, sampleRate: number, tempo: number): number {
+  const input = stretched.inputCentres;
+  const output = stretched.outputCentres;
+  const sample = seconds * sampleRate;
+  const count = input.length;
+  if (count === 0 || sample <= (input[0] as number) || sample >= (input[count - 1] as number)) return seconds / tempo;
+  let hi = 1;
+  while ((input[hi] as number) < sample) hi++;
+  const x0 = input[hi - 1] as number;
+  const x1 = input[hi] as number;
+  const y0 = output[hi - 1] as number;
+  const y1 = output[hi] as number;
+  return (y0 + ((sample - x0) * (y1 - y0)) / (x1 - x0)) / sampleRate;
 }

@@ -11,8 +11,10 @@ import {
   ROOM,
   secondTalkerIndex,
   speechPower,
+  stretchedTime,
   telephoneLineFilters,
   timeStretch,
+  timeStretchWithMap,
 } from '../../eval/lib/variants.js';
 import { makeVariant, MIC_VARIANTS, VARIANT_DOC } from '../../eval/lib/evaluate.js';
 import type { CorpusItem } from '../../eval/lib/corpus.js';
@@ -257,6 +259,21 @@ describe('fast130: fast speech by WSOLA time-compression', () => {
     expect(sorted[sorted.length >> 1]).toBe(period);
   });
 
+  it('moves an event by at most the search range (8 ms), and its time map says where it went (within 3 ms)', () => {
+    const rate = 16000;
+    for (const at of [5000, 8000, 9000, 12000, 15000]) {
+      const input = new Float32Array(20000);
+      for (let n = 4800; n < 11200; n += 100) input[n] = 0.3; // a voice-like pulse train, 0.3–0.7 s
+      input[at] = (input[at] as number) + 1;
+      const stretched = timeStretchWithMap(input, rate, 1.3);
+      const out = stretched.samples;
+      let peak = 0;
+      for (let n = 1; n < out.length; n++) if (Math.abs(out[n] as number) > Math.abs(out[peak] as number)) peak = n;
+      expect(Math.abs(peak - at / 1.3)).toBeLessThanOrEqual(0.008 * rate);
+      expect(Math.abs(peak - stretchedTime(stretched, at / rate, rate, 1.3) * rate)).toBeLessThanOrEqual(0.003 * rate);
+    }
+  });
+
   it('is deterministic, rejects a tempo ≤ 0, and compresses the labels and the duration by the tempo', () => {
     const input = tone(16000, 300, 1);
     expect(timeStretch(input, 16000, 1.3)).toEqual(timeStretch(input, 16000, 1.3));
@@ -265,9 +282,15 @@ describe('fast130: fast speech by WSOLA time-compression', () => {
     const out = makeVariant(items, 'fast130')[0] as CorpusItem;
     expect(out.samples.length).toBe(Math.round(16000 / 1.3));
     expect(out.duration).toBeCloseTo(1 / 1.3, 9);
-    expect(out.labels.map((l) => [l.start, l.end])).toEqual(
-      (items[0] as CorpusItem).labels.map((l) => [l.start / 1.3, l.end / 1.3]),
-    );
+    // The labels go through the frames' time map: from 0 to the new duration, in order, each within 8 ms of t / 1.3.
+    const original = (items[0] as CorpusItem).labels;
+    expect(out.labels[0]?.start).toBe(0);
+    expect(out.labels.at(-1)?.end).toBeCloseTo(1 / 1.3, 9);
+    out.labels.forEach((l, k) => {
+      expect(l.end).toBeGreaterThan(l.start);
+      expect(Math.abs(l.start - (original[k] as PhoneInterval).start / 1.3)).toBeLessThanOrEqual(0.008);
+      if (k > 0) expect(l.start).toBe((out.labels[k - 1] as PhoneInterval).end);
+    });
     expect(MIC_VARIANTS).toContain('fast130');
   });
 });
