@@ -146,24 +146,36 @@ describe.each(BROWSERS)('%s', (name) => {
       const mic = result.mic.map((frame) => frame.mouthOpen);
       const file = result.file.map((frame) => frame.mouthOpen);
       const segment = Math.round((0.25 * result.sampleRate) / 256);
+      // The same speech backwards: as loud and as busy as the file, but not the same frames (the control).
+      const reversed = [...file].reverse();
+      /** The lag at which `part` (from frame `start`) best matches `track`, and its mean |Δ mouthOpen| there. */
+      const bestMatch = (part: number[], start: number, track: number[]) => {
+        let best = { lag: 0, difference: Infinity };
+        for (let at = 0; at + segment <= track.length; at++) {
+          let sum = 0;
+          for (let i = 0; i < segment; i++) sum += Math.abs((part[i] as number) - (track[at + i] as number));
+          if (sum / segment < best.difference) best = { lag: at - start, difference: sum / segment };
+        }
+        return best;
+      };
       const lags: number[] = [];
+      const differences: number[] = [];
+      const controlDifferences: number[] = [];
       let speechSegments = 0;
       let matched = 0;
       for (let start = 0; start + segment <= mic.length; start += segment) {
         const part = mic.slice(start, start + segment);
         if (Math.max(...part) < 0.05) continue;
         speechSegments++;
-        let best = { lag: 0, difference: Infinity };
-        for (let at = 0; at + segment <= file.length; at++) {
-          let sum = 0;
-          for (let i = 0; i < segment; i++) sum += Math.abs((part[i] as number) - (file[at + i] as number));
-          if (sum / segment < best.difference) best = { lag: at - start, difference: sum / segment };
-        }
+        const best = bestMatch(part, start, file);
+        differences.push(best.difference);
+        controlDifferences.push(bestMatch(part, start, reversed).difference);
         if (best.difference < tolerance) {
           matched++;
           lags.push(best.lag);
         }
       }
+
       lags.sort((a, b) => a - b);
       const medianLag = lags[Math.floor(lags.length / 2)] as number;
       // The file loops, so a lag and the same lag plus one loop are the same alignment.
@@ -172,15 +184,23 @@ describe.each(BROWSERS)('%s', (name) => {
         const distance = (((lag - medianLag) % loopFrames) + loopFrames) % loopFrames;
         return Math.min(distance, loopFrames - distance) <= 20;
       }).length;
+      const median = (values: number[]) => [...values].sort((a, b) => a - b)[values.length >> 1] as number;
       console.log(
-        `${name}: mic vs file: ${matched}/${speechSegments} speech segments match (mean |Δ mouthOpen| < ${tolerance}), ${consistent} within ±20 frames of the median lag ${medianLag}`,
+        `${name}: mic vs file: ${matched}/${speechSegments} speech segments match (mean |Δ mouthOpen| < ${tolerance}), ${consistent} within ±20 frames of the median lag ${medianLag}; median |Δ| ${median(differences).toFixed(3)}; the reversed file: ${controlDifferences.filter((d) => d < tolerance).length} match, median |Δ| ${median(controlDifferences).toFixed(3)}`,
       );
       expect(speechSegments).toBeGreaterThan(8);
-      // A segment that straddles one of Firefox's input dropouts does not match at any lag. Over eight runs on this
-      // machine (2026-12-16/17) Firefox matched 12/14 … 19/20 of its segments, and 15/21 (0.71) in a CI run on a
-      // loaded machine; Chromium always matched all. So Firefox needs most, not three quarters, of its segments to
-      // match: 0.6 leaves a margin under the lowest rate measured.
-      expect(matched / speechSegments).toBeGreaterThan(name === 'firefox' ? 0.6 : 0.75);
+      // A segment that straddles one of Firefox's input dropouts matches at no lag. Over nine runs on this machine
+      // (2026-12-16/17) Firefox matched 0.65–1.00 of its segments (the lowest in CI runs on a loaded machine), while
+      // Chromium always matched all but one. So in Firefox more than half of the segments must match, a bar that the
+      // same speech backwards, as loud and as busy but not the same frames, stays under (measured: 3–5 of 16–18
+      // segments, median |Δ| 0.04–0.05 against 0.005–0.010 for the file).
+      const controlMatched = controlDifferences.filter((difference) => difference < tolerance).length;
+      if (name === 'firefox') {
+        expect(matched / speechSegments).toBeGreaterThan(0.5);
+        expect(controlMatched / speechSegments).toBeLessThan(0.5);
+      } else {
+        expect(matched / speechSegments).toBeGreaterThan(0.75);
+      }
       // Firefox's input loses audio on a loaded machine (measured at load 19 on 2 cores: its timeline jumped by up
       // to 0.75 s within one run), so only Chromium's lags must agree; in Firefox each segment matching the file at
       // some lag is what shows the microphone carries the same speech.
