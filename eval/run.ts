@@ -35,7 +35,7 @@ import {
   type VariantName,
 } from './lib/evaluate.js';
 import { mouthPlotSvg, type PlotSeries } from './lib/plot.js';
-import { gridLength, gridTargets, holdOnGrid, type PooledScore } from './lib/score.js';
+import { FAR_LAG_MS, farLagItems, gridLength, gridTargets, holdOnGrid, type PooledScore } from './lib/score.js';
 import { WAWA_VISEME_WEIGHTS } from './lib/systems.js';
 import {
   MIN_VOWEL_SEGMENT_S,
@@ -405,6 +405,15 @@ async function main(): Promise<void> {
       '',
     );
   }
+  const live = orig.find((r) => r.system === 'default');
+  const far = live ? farLagItems(live.items, live.pooled.bestLagMs) : [];
+  if (live && far.length > 0)
+    out.push(
+      `default: items whose best lag is ${FAR_LAG_MS} ms or more from the pooled ${live.pooled.bestLagMs} ms (their kiss is scored there too): ${far
+        .map((item) => `${item.id} ${item.bestLagMs > 0 ? '+' : ''}${item.bestLagMs} ms`)
+        .join(', ')}`,
+      '',
+    );
   out.push('### By language and sex (open_r / closure / rest)', '', groupTable(orig, groups), '');
   out.push(
     '### Vowel identity (issue 14: segments ≥ 60 ms, channel means over the middle half, argmax)',

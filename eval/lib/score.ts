@@ -448,6 +448,29 @@ function weightedMean(scores: readonly ItemScore[], pick: (score: ItemScore) => 
   return weight > 0 ? sum / weight : null;
 }
 
+/** How far, in ms, an item's best lag may lie from the pooled one before {@link farLagItems} names it. */
+export const FAR_LAG_MS = 100;
+
+/**
+ * The items whose own best lag lies at least `limitMs` from the pooled best lag, farthest first. Each item's kiss is
+ * scored at its own best open lag, so such an item's round_auc is read where the mouth, not the lips, fits best (a
+ * label problem, or a mouth that fits the labels nowhere): the eval names them beside the table.
+ *
+ * @param scores - Item scores of one system.
+ * @param pooledLagMs - The pooled best lag, in ms.
+ * @param limitMs - Distance in ms from which an item is named (default {@link FAR_LAG_MS}).
+ */
+export function farLagItems(
+  scores: readonly ItemScore[],
+  pooledLagMs: number,
+  limitMs: number = FAR_LAG_MS,
+): { id: string; bestLagMs: number }[] {
+  return scores
+    .filter((score) => Math.abs(score.bestLagMs - pooledLagMs) >= limitMs - 1e-9)
+    .sort((a, b) => Math.abs(b.bestLagMs - pooledLagMs) - Math.abs(a.bestLagMs - pooledLagMs))
+    .map((score) => ({ id: score.id, bestLagMs: score.bestLagMs }));
+}
+
 /** Pools item scores as issue 6 defines it (duration-weighted means; frames and intervals pooled). */
 export function poolScores(scores: readonly ItemScore[]): PooledScore {
   const curveLength = 2 * MAX_LAG_STEPS + 1;

@@ -1,6 +1,8 @@
 import { describe, expect, it } from 'vitest';
 import {
   auc,
+  FAR_LAG_MS,
+  farLagItems,
   gridLength,
   gridTargets,
   gridTime,
@@ -9,6 +11,7 @@ import {
   poolScores,
   scoreItem,
   withoutLeadIn,
+  type ItemScore,
   type LabelledItem,
   type PhoneInterval,
   type Track,
@@ -213,5 +216,24 @@ describe('lead-in (warm20)', () => {
     expect(warm.roundAuc).toBeCloseTo(plain.roundAuc as number, 9);
     expect(warm.closureRate).toBe(plain.closureRate);
     expect(withoutLeadIn(own, 0)).toBe(own);
+  });
+});
+
+describe('farLagItems', () => {
+  const score = (id: string, bestLagMs: number) => ({ id, bestLagMs }) as unknown as ItemScore;
+  it('names the items whose best lag is 100 ms or more from the pooled one, farthest first', () => {
+    const scores = [score('a', 20), score('b', -140), score('c', 120), score('d', 110), score('e', -70)];
+    expect(FAR_LAG_MS).toBe(100);
+    expect(farLagItems(scores, 20)).toEqual([
+      { id: 'b', bestLagMs: -140 },
+      { id: 'c', bestLagMs: 120 },
+    ]);
+    expect(farLagItems(scores, 20, 90)).toEqual([
+      { id: 'b', bestLagMs: -140 },
+      { id: 'c', bestLagMs: 120 },
+      { id: 'd', bestLagMs: 110 },
+      { id: 'e', bestLagMs: -70 },
+    ]);
+    expect(farLagItems([score('a', 20)], 20)).toEqual([]);
   });
 });
