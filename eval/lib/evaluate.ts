@@ -40,7 +40,7 @@ import {
   speechShapedNoise,
   stretchedTime,
   telephoneLineFilters,
-  timeStretchWithMap,
+  timeStretch,
   whiteNoise,
 } from './variants.js';
 
@@ -134,7 +134,7 @@ export function makeVariant(items: readonly CorpusItem[], variant: VariantName):
       return { ...item, samples, sampleRate, variant, labels, duration: item.duration / scale };
     }
     if (variant === 'fast130') {
-      const stretched = timeStretchWithMap(samples, sampleRate, FAST_TEMPO);
+      const stretched = timeStretch(samples, sampleRate, FAST_TEMPO);
       // The labels through the frames' own time map: WSOLA moves events by up to 8 ms against t / tempo.
       const duration = item.duration / FAST_TEMPO;
       const moved = (seconds: number) =>

@@ -451,7 +451,7 @@ export interface StretchedAudio {
  * @param sampleRate - Their rate in Hz.
  * @param tempo - Speed factor (> 0; 1.3 = 30 % faster, every duration ÷ 1.3).
  */
-export function timeStretchWithMap(samples: Float32Array, sampleRate: number, tempo: number): StretchedAudio {
+export function timeStretch(samples: Float32Array, sampleRate: number, tempo: number): StretchedAudio {
   if (!(tempo > 0)) throw new RangeError(`tempo must be > 0 (got ${tempo})`);
   const frame = 2 * Math.max(1, Math.round((sampleRate * TIME_STRETCH.frameS) / 2));
   const hop = frame / 2;
@@ -504,17 +504,12 @@ export function timeStretchWithMap(samples: Float32Array, sampleRate: number, te
   return { samples: result, inputCentres, outputCentres };
 }
 
-/** {@link timeStretchWithMap}'s samples alone. */
-export function timeStretch(samples: Float32Array, sampleRate: number, tempo: number): Float32Array {
-  return timeStretchWithMap(samples, sampleRate, tempo).samples;
-}
-
 /**
  * Where an input time lands in a time-compressed signal: linear between the centres of the frames around it (their
  * input centres rise with the frames, since a frame's step, tempo × 15 ms, is larger than twice its ±8 ms shift), and
  * `t / tempo` before the first centre and after the last one.
  *
- * @param stretched - The output of {@link timeStretchWithMap}.
+ * @param stretched - The output of {@link timeStretch}.
  * @param seconds - A time in the input, in s.
  * @param sampleRate - The rate in Hz.
  * @param tempo - The tempo it was compressed with.

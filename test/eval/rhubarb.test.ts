@@ -11,9 +11,8 @@ import {
 } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { fileURLToPath } from 'node:url';
 import { afterAll, describe, expect, it } from 'vitest';
-import { runEvalScript } from '../helpers/eval-script.js';
+import { ROOT, runEvalScript } from '../helpers/eval-script.js';
 import { decodeWav, loadCorpus, readVisemeTable, type CorpusItem } from '../../eval/lib/corpus.js';
 import {
   checkRhubarb,
@@ -31,7 +30,6 @@ import { gridLength, holdOnGrid, VISEME_CLASSES } from '../../eval/lib/score.js'
 import { WAWA_VISEME_WEIGHTS } from '../../eval/lib/systems.js';
 import { MOUTH_SHAPES } from '../../src/core/formats/index.js';
 
-const ROOT = fileURLToPath(new URL('../../', import.meta.url));
 const visemes = readVisemeTable(join(ROOT, 'eval/visemes.json'));
 const scratch = mkdtempSync(join(tmpdir(), 'lipsync-rhubarb-test-'));
 afterAll(() => rmSync(scratch, { recursive: true, force: true }));

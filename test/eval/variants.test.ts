@@ -14,7 +14,6 @@ import {
   stretchedTime,
   telephoneLineFilters,
   timeStretch,
-  timeStretchWithMap,
 } from '../../eval/lib/variants.js';
 import { makeVariant, MIC_VARIANTS, VARIANT_DOC } from '../../eval/lib/evaluate.js';
 import type { CorpusItem } from '../../eval/lib/corpus.js';
@@ -236,7 +235,7 @@ describe('fast130: fast speech by WSOLA time-compression', () => {
   it('shortens a tone by the tempo and keeps its pitch and level', () => {
     for (const rate of [8000, 16000, 48000]) {
       const input = tone(rate, 210, 1);
-      const out = timeStretch(input, rate, 1.3);
+      const out = timeStretch(input, rate, 1.3).samples;
       expect(out.length).toBe(Math.round(rate / 1.3));
       // Away from the first half frame (no frame before it):
       const body = out.subarray(Math.round(0.03 * rate), out.length - Math.round(0.03 * rate));
@@ -249,7 +248,7 @@ describe('fast130: fast speech by WSOLA time-compression', () => {
     const rate = 16000;
     const period = 100; // 160 Hz
     const input = Float32Array.from({ length: rate }, (_, n) => (n % period === 0 ? 1 : 0));
-    const out = timeStretch(input, rate, 1.3);
+    const out = timeStretch(input, rate, 1.3).samples;
     const pulses: number[] = [];
     for (let n = 1000; n < out.length - 1000; n++) if ((out[n] as number) > 0.5) pulses.push(n);
     const gaps = pulses.slice(1).map((p, k) => p - (pulses[k] as number));
@@ -265,7 +264,7 @@ describe('fast130: fast speech by WSOLA time-compression', () => {
       const input = new Float32Array(20000);
       for (let n = 4800; n < 11200; n += 100) input[n] = 0.3; // a voice-like pulse train, 0.3–0.7 s
       input[at] = (input[at] as number) + 1;
-      const stretched = timeStretchWithMap(input, rate, 1.3);
+      const stretched = timeStretch(input, rate, 1.3);
       const out = stretched.samples;
       let peak = 0;
       for (let n = 1; n < out.length; n++) if (Math.abs(out[n] as number) > Math.abs(out[peak] as number)) peak = n;
@@ -276,7 +275,7 @@ describe('fast130: fast speech by WSOLA time-compression', () => {
 
   it('is deterministic, rejects a tempo ≤ 0, and compresses the labels and the duration by the tempo', () => {
     const input = tone(16000, 300, 1);
-    expect(timeStretch(input, 16000, 1.3)).toEqual(timeStretch(input, 16000, 1.3));
+    expect(timeStretch(input, 16000, 1.3).samples).toEqual(timeStretch(input, 16000, 1.3).samples);
     expect(() => timeStretch(input, 16000, 0)).toThrow(RangeError);
     const items = [item('a', 'v1', 16000, 300)];
     const out = makeVariant(items, 'fast130')[0] as CorpusItem;

@@ -176,15 +176,14 @@ describe.each(BROWSERS)('%s', (name) => {
         }
       }
 
-      lags.sort((a, b) => a - b);
-      const medianLag = lags[Math.floor(lags.length / 2)] as number;
+      const median = (values: number[]) => [...values].sort((a, b) => a - b)[values.length >> 1] as number;
+      const medianLag = median(lags);
       // The file loops, so a lag and the same lag plus one loop are the same alignment.
       const loopFrames = (loopSeconds * result.sampleRate) / 256;
       const consistent = lags.filter((lag) => {
         const distance = (((lag - medianLag) % loopFrames) + loopFrames) % loopFrames;
         return Math.min(distance, loopFrames - distance) <= 20;
       }).length;
-      const median = (values: number[]) => [...values].sort((a, b) => a - b)[values.length >> 1] as number;
       console.log(
         `${name}: mic vs file: ${matched}/${speechSegments} speech segments match (mean |Δ mouthOpen| < ${tolerance}), ${consistent} within ±20 frames of the median lag ${medianLag}; median |Δ| ${median(differences).toFixed(3)}; the reversed file: ${controlDifferences.filter((d) => d < tolerance).length} match, median |Δ| ${median(controlDifferences).toFixed(3)}`,
       );
