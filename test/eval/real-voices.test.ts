@@ -1,3 +1,4 @@
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { ROOT, runEvalScript } from '../helpers/eval-script.js';
@@ -33,7 +34,8 @@ describe('npm run eval:voices (processes)', () => {
     expect(run.stdout).toMatch(
       /\| variant \| group \| items \| open_r \| lag \| round_auc \| closure \| rest \| jitter \| vowel balanced \|/,
     );
-    const all = run.stdout.split('\n').find((line) => line.startsWith('| orig (warm) | all | 15 |'));
+    const items = (JSON.parse(readFileSync(join(ROOT, 'eval/corpus-real/corpus.json'), 'utf8')) as unknown[]).length;
+    const all = run.stdout.split('\n').find((line) => line.startsWith(`| orig (warm) | all | ${items} |`));
     expect(all, run.stdout).toBeDefined();
     const cells = (all as string).split('|').map((cell) => cell.trim());
     // open_r and the vowel accuracy are numbers in [0, 1] (never NaN).
@@ -41,5 +43,7 @@ describe('npm run eval:voices (processes)', () => {
       expect(Number(cell)).toBeGreaterThan(0);
       expect(Number(cell)).toBeLessThanOrEqual(1);
     }
+    // The wideband copies of the telephone prompts are a group of their own.
+    expect(run.stdout).toMatch(/\| orig \(warm\) \| voice asterisk-allison-g722 \(en F, 16 kHz\) \| 8 \|/);
   });
 });
