@@ -40,7 +40,7 @@ function nextPowerOfTwo(value: number): number {
  *   gate × a voicing weight after a pause (the 0.3–0.9 kHz band within 15 dB of its running peak and within 5 dB
  *   of the speech band, until it has been: a voiceless onset such as a word-initial /s/ does not open the jaw) × a
  *   reverberation closure (in a room, whose tail holds the jaw band up through a /b/, a fall of the jaw band below
- *   its maximum of the last 50 ms closes the mouth; how reverberant the input is comes from the steepest fall of the
+ *   its maximum of the last 80 ms closes the mouth; how reverberant the input is comes from the steepest fall of the
  *   voice heard so far); and at least a small share of the fricative weight (a sibilant keeps the teeth apart);
  * - kiss = a rounding score over its span × the gate × a little jaw-band level × a low-F1 weight (an open vowel's
  *   high F1 is no rounding). The score is the low-over-high rounding balance (rounding lowers F2 and F3) above a

@@ -188,12 +188,17 @@ export const DEFAULT_MODEL_TABLE = {
   /**
    * In proportion to the reverberation, a fall of the jaw-band level below its maximum over this many ms (the
    * frame itself included) closes the mouth: a /b/ between two vowels in a room, whose tail would hold the jaw open.
-   * Measured with the eval's `reverb` variant: closure corpus-dev 0.71 → 0.84, corpus-real-dev 0.86 → 0.94; on the
-   * original files open_r within 0.003.
+   * A /p b m/ lasts 60–120 ms, and within it the tail falls about 1.5 dB per 10 ms (RT60 0.4 s): over 50 ms the dip
+   * reached 7.5 dB at most, so the mouth only half closed; 80 ms lets it reach 12 dB. Measured with the eval's `reverb`
+   * variant: 50 ms against none gave closure corpus-dev 0.71 → 0.84 and corpus-real-dev 0.86 → 0.94 (third pass); 80 ms
+   * with the start at 5 dB then 0.865 → 0.955 and 0.957 → 0.982 (seventh pass), open_r on the original files within 0.002.
    */
-  closureDipWindowMs: 50,
-  /** Fall below that maximum where the closure starts, in dB. */
-  closureDipStartDb: 4,
+  closureDipWindowMs: 80,
+  /**
+   * Fall below that maximum where the closure starts, in dB (above the 3 dB a room at a direct-to-reverberant
+   * ratio of 0 dB loses at once when the direct sound stops: the closure waits for the tail to fall).
+   */
+  closureDipStartDb: 5,
   /** Span of the fall from no closure to a closed mouth, in dB. */
   closureDipSpanDb: 6,
   /** Attack time constant as a fraction of the release time constant. */
