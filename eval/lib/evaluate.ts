@@ -32,6 +32,7 @@ import {
   resample,
   roomImpulseResponse,
   ROOM,
+  HALL,
   SECOND_TALKER_DB,
   TELEPHONE_LINE,
   secondTalkerIndex,
@@ -55,7 +56,17 @@ export const GAMMA_GRID = [0.6, 0.7, 0.8, 0.9, 1, 1.1, 1.2, 1.3, 1.4] as const;
 export const NOISE_SNR_DB = 20;
 
 // The microphone, line, room, session and speaking-rate variants: the last of VARIANT_NAMES, and MIC_VARIANTS.
-const MIC_VARIANT_NAMES = ['laptop', 'reverb', 'talker20', 'up44k1', 'up48k', 'down8k', 'fast130', 'warm20'] as const;
+const MIC_VARIANT_NAMES = [
+  'laptop',
+  'reverb',
+  'hall',
+  'talker20',
+  'up44k1',
+  'up48k',
+  'down8k',
+  'fast130',
+  'warm20',
+] as const;
 /** The variants the harness derives from a corpus. */
 export const VARIANT_NAMES = [
   'orig',
@@ -83,6 +94,7 @@ export const VARIANT_DOC: Readonly<Record<VariantName, string>> = {
     'every frequency × 1.2 (played 20 % faster, resampled back, labels compressed): a shorter vocal tract, a child-like voice',
   laptop: `a laptop microphone: ${LAPTOP_MICROPHONE.highPassHz} Hz high-pass and ${LAPTOP_MICROPHONE.lowPassHz / 1000} kHz low-pass (2nd-order Butterworth each; no low-pass where the file has no such band), +${LAPTOP_MICROPHONE.shelfDb} dB high shelf at ${LAPTOP_MICROPHONE.shelfHz / 1000} kHz`,
   reverb: `room reverberation: convolved with a generated impulse response (direct sound + seeded exponentially decaying noise, RT60 ${ROOM.rt60} s, direct-to-reverberant ratio ${ROOM.drrDb} dB)`,
+  hall: `a hall: the same generated impulse response with RT60 ${HALL.rt60} s and a direct-to-reverberant ratio of ${HALL.drrDb} dB (a public speech recorded from the room)`,
   talker20: `a second talker ${SECOND_TALKER_DB} dB below the speech: another item of the corpus (another voice where there is one), resampled, repeated to the item's length, mixed`,
   up44k1:
     'only the items below 44.1 kHz (8/16 kHz recordings), resampled to 44100 Hz: what a browser’s 44.1 kHz context makes of them',
@@ -159,6 +171,9 @@ export function makeVariant(items: readonly CorpusItem[], variant: VariantName):
       samples = filterCascade(samples, laptopMicrophoneFilters(sampleRate));
     } else if (variant === 'reverb') {
       samples = convolve(samples, roomImpulseResponse(sampleRate, ROOM.rt60, seedFor(`${item.id}/${variant}`)));
+    } else if (variant === 'hall') {
+      const seed = seedFor(`${item.id}/${variant}`);
+      samples = convolve(samples, roomImpulseResponse(sampleRate, HALL.rt60, seed, HALL.drrDb));
     } else if (variant === 'warm20') {
       const leadIn = leadInFor(items, index);
       const joined = new Float32Array(leadIn.length + samples.length);

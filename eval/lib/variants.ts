@@ -260,6 +260,12 @@ export function laptopMicrophoneFilters(sampleRate: number): Biquad[] {
 export const ROOM = { rt60: 0.4, drrDb: 0 } as const;
 
 /**
+ * Room of the `hall` variant: a lecture hall or a church heard from the audience (RT60 1.2 s, the reverberant field
+ * 3 dB above the direct sound), a public speech recorded from the room.
+ */
+export const HALL = { rt60: 1.2, drrDb: -3 } as const;
+
+/**
  * A generated room impulse response: the direct sound (1 at n = 0) and a diffuse tail of seeded Gaussian noise
  * from n = 1 whose amplitude falls 60 dB in `rt60` seconds (× 10^(−3n / (rt60·fs))), cut where it is 60 dB
  * down, scaled so that the tail's energy is `drrDb` below the direct sound's.

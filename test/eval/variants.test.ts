@@ -9,6 +9,7 @@ import {
   reverberationTime,
   roomImpulseResponse,
   ROOM,
+  HALL,
   secondTalkerIndex,
   speechPower,
   stretchedTime,
@@ -102,6 +103,19 @@ describe('room reverberation variant', () => {
     expect(reverberationTime(roomImpulseResponse(16000, 0.8, 1), 16000)).toBeCloseTo(0.8, 1);
   });
 
+  it('gives the hall its longer RT60 and its reverberant field above the direct sound', () => {
+    for (const rate of [8000, 16000, 48000]) {
+      const ir = roomImpulseResponse(rate, HALL.rt60, 7, HALL.drrDb);
+      expect(ir[0]).toBe(1);
+      expect(reverberationTime(ir, rate)).toBeGreaterThan(HALL.rt60 * 0.93);
+      expect(reverberationTime(ir, rate)).toBeLessThan(HALL.rt60 * 1.07);
+      const tail = ir.subarray(1).reduce((s, v) => s + v * v, 0);
+      expect(10 * Math.log10(1 / tail)).toBeCloseTo(HALL.drrDb, 4);
+    }
+    expect(HALL.rt60).toBeGreaterThan(2 * ROOM.rt60);
+    expect(HALL.drrDb).toBeLessThan(ROOM.drrDb);
+  });
+
   it('convolves exactly (an impulse gives the IR back; the length is the input’s)', () => {
     const ir = roomImpulseResponse(8000, 0.1, 5);
     const impulse = new Float32Array(2000);
@@ -175,8 +189,8 @@ describe('makeVariant for the microphone variants', () => {
     expect(MIC_VARIANTS).toContain('down8k');
   });
 
-  it('keeps every item, its rate, length and labels in laptop, reverb and talker20, deterministically', () => {
-    for (const variant of ['laptop', 'reverb', 'talker20'] as const) {
+  it('keeps every item, its rate, length and labels in laptop, reverb, hall and talker20, deterministically', () => {
+    for (const variant of ['laptop', 'reverb', 'hall', 'talker20'] as const) {
       const out = makeVariant(items, variant);
       expect(out).toHaveLength(3);
       out.forEach((i, k) => {
