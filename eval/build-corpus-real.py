@@ -8,8 +8,10 @@ eval/corpus-real has two parts:
 * **Wideband copies** (``en_astwb_*``) of the eight Allison Smith prompts among them. Debian ships the
   same Asterisk prompts as 16 kHz G.722 (``asterisk-core-sounds-en-g722``) beside the 8 kHz WAVs
   (``asterisk-core-sounds-en-wav``): one studio voice at two bandwidths. The G.722 file is decoded
-  with ffmpeg; it must hold exactly twice the 8 kHz item's samples and line up with it (the
-  cross-correlation of its 0-4 kHz part with the 8 kHz file peaks within 1 ms). The labels are
+  with ffmpeg; it must hold twice the 8 kHz item's samples (a decoder's tail of up to 4 samples is
+  cut or padded) and line up with it (the cross-correlation of its 0-4 kHz part with the 8 kHz file
+  peaks within 1 ms). The WAV is written with a plain header, so its bytes do not depend on ffmpeg's
+  version. The labels are
   aligned again on the 16 kHz audio (pocketsphinx 5.1.1, the aligner of the 8 kHz labels): an
   8 kHz file has no /s f/ noise above 4 kHz, so its labels start a word-initial /s/ up to 140 ms
   late. The new times are put on the 8 kHz item's phone rows, whose lexical phone and viseme class
@@ -31,7 +33,6 @@ import argparse
 import array
 import glob
 import json
-import math
 import os
 import shutil
 import subprocess
@@ -51,6 +52,8 @@ COPIED_IDS = [
     'en_pscards_004', 'en_pscards_005', 'en_pssomething', 'en_cv_22058266',
 ]
 G722_PACKAGE = 'asterisk-core-sounds-en-g722'
+# G.722 codes 16 kHz audio.
+G722_RATE = 16000
 G722_VERSION = '1.6.1-1'
 # Largest offset between the G.722 decode and the 8 kHz WAV that the labels may be carried across, in s.
 MAX_OFFSET_S = 0.001
@@ -72,6 +75,29 @@ def read_wav(path):
         if sys.byteorder != 'little':
             samples.byteswap()
         return samples, w.getframerate()
+
+
+def write_wav(path, samples, rate):
+    """Writes mono 16-bit PCM (a plain header: the bytes depend on the samples alone, not on the decoder's version)."""
+    frames = array.array('h', samples)
+    if sys.byteorder != 'little':
+        frames.byteswap()
+    with wave.open(path, 'wb') as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(rate)
+        w.writeframes(frames.tobytes())
+
+
+def decode_g722(path):
+    """The samples of a G.722 file at 16 kHz (array 'h'), from ffmpeg's decoder."""
+    raw = subprocess.run(['ffmpeg', '-v', 'error', '-f', 'g722', '-i', path, '-f', 's16le', '-ar', str(G722_RATE), '-'],
+                         check=True, stdout=subprocess.PIPE).stdout
+    samples = array.array('h')
+    samples.frombytes(raw)
+    if sys.byteorder != 'little':
+        samples.byteswap()
+    return samples
 
 
 def read_lab(path):
@@ -105,11 +131,10 @@ def g722_sounds(args, workdir):
     return os.path.join(workdir, 'x/usr/share/asterisk/sounds')
 
 
-def aligned_phones(wav_path, words):
-    """pocketsphinx's phone alignment of the 16 kHz file to its words: (phone, start s, end s), pauses left out."""
+def aligned_phones(samples, rate, words):
+    """pocketsphinx's phone alignment of the samples to their words: (phone, start s, end s), pauses left out."""
     from pocketsphinx import Decoder  # imported here: --help and the copies need no pocketsphinx
 
-    samples, rate = read_wav(wav_path)
     decoder = Decoder(samprate=rate, bestpath=False, loglevel='FATAL')
     decoder.set_align_text(' '.join(words))
     raw = samples.tobytes()
@@ -135,31 +160,21 @@ def wideband_copy(dev, item, sounds, out):
     if not os.path.exists(g722):
         raise BuildError(f'{item["id"]}: {g722} not found')
     new_id = item['id'].replace('en_astdev_', 'en_astwb_')
-    wav_out = os.path.join(out, new_id + '.wav')
-    subprocess.run(['ffmpeg', '-v', 'error', '-f', 'g722', '-i', g722, '-y', wav_out], check=True)
-    wideband, rate = read_wav(wav_out)
+    wideband = decode_g722(g722)
+    rate = G722_RATE
     narrow, narrow_rate = read_wav(os.path.join(dev, item['id'] + '.wav'))
     # A decoder's tail may add or drop a sample or two (a few files here); more would not be the same recording.
-    if rate != 16000 or narrow_rate != 8000 or abs(len(wideband) - 2 * len(narrow)) > MAX_TAIL_SAMPLES:
+    if narrow_rate != 8000 or abs(len(wideband) - 2 * len(narrow)) > MAX_TAIL_SAMPLES:
         raise BuildError(f'{new_id}: {len(wideband)} samples at {rate} Hz against {len(narrow)} at {narrow_rate} Hz')
-    if len(wideband) != 2 * len(narrow):
-        wideband = wideband[: 2 * len(narrow)]
-        wideband.extend([0] * (2 * len(narrow) - len(wideband)))
-        with wave.open(wav_out, 'wb') as w:
-            w.setnchannels(1)
-            w.setsampwidth(2)
-            w.setframerate(rate)
-            frames = array.array('h', wideband)
-            if sys.byteorder != 'little':
-                frames.byteswap()
-            w.writeframes(frames.tobytes())
+    wideband = wideband[: 2 * len(narrow)]
+    wideband.extend([0] * (2 * len(narrow) - len(wideband)))
     offset = offset_seconds(wideband, narrow)
     if abs(offset) > MAX_OFFSET_S:
         raise BuildError(f'{new_id}: the decode is {offset * 1000:.1f} ms off the 8 kHz file')
     words = [row[2] for row in read_lab(os.path.join(dev, item['id'] + '.words')) if not row[2].startswith('<')]
     rows = read_lab(os.path.join(dev, item['id'] + '.lab'))
     speech_rows = [row for row in rows if row[2] != 'SIL']
-    phones = aligned_phones(wav_out, words)
+    phones = aligned_phones(wideband, rate, words)
     if len(phones) != len(speech_rows):
         raise BuildError(f'{new_id}: {len(phones)} aligned phones against {len(speech_rows)} labelled')
     duration = len(wideband) / rate
@@ -174,6 +189,7 @@ def wideband_copy(dev, item, sounds, out):
         lab.append([at, duration, 'SIL', 'sil', 'sil'])
     else:
         lab[-1][1] = duration
+    write_wav(os.path.join(out, new_id + '.wav'), wideband, rate)
     with open(os.path.join(out, new_id + '.lab'), 'w', encoding='utf-8') as f:
         for start, end, *names in lab:
             f.write(f'{start:.4f}\t{end:.4f}\t' + '\t'.join(names) + '\n')

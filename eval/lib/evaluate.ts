@@ -169,11 +169,10 @@ export function makeVariant(items: readonly CorpusItem[], variant: VariantName):
       samples = addNoise(samples, noise, speechPower(samples, sampleRate, item.labels), NOISE_SNR_DB);
     } else if (variant === 'laptop') {
       samples = filterCascade(samples, laptopMicrophoneFilters(sampleRate));
-    } else if (variant === 'reverb') {
-      samples = convolve(samples, roomImpulseResponse(sampleRate, ROOM.rt60, seedFor(`${item.id}/${variant}`)));
-    } else if (variant === 'hall') {
+    } else if (variant === 'reverb' || variant === 'hall') {
+      const room = variant === 'reverb' ? ROOM : HALL;
       const seed = seedFor(`${item.id}/${variant}`);
-      samples = convolve(samples, roomImpulseResponse(sampleRate, HALL.rt60, seed, HALL.drrDb));
+      samples = convolve(samples, roomImpulseResponse(sampleRate, room.rt60, seed, room.drrDb));
     } else if (variant === 'warm20') {
       const leadIn = leadInFor(items, index);
       const joined = new Float32Array(leadIn.length + samples.length);

@@ -191,7 +191,9 @@ export const DEFAULT_MODEL_TABLE = {
    * A /p b m/ lasts 60–120 ms, and within it the tail falls about 1.5 dB per 10 ms (RT60 0.4 s): over 50 ms the dip
    * reached 7.5 dB at most, so the mouth only half closed; 80 ms lets it reach 12 dB. Measured with the eval's `reverb`
    * variant: 50 ms against none gave closure corpus-dev 0.71 → 0.84 and corpus-real-dev 0.86 → 0.94 (third pass); 80 ms
-   * with the start at 5 dB then 0.865 → 0.955 and 0.957 → 0.982 (seventh pass), open_r on the original files within 0.002.
+   * with the start at 5 dB then 0.865 → 0.955 and 0.957 → 0.982 (seventh pass); open_r on the development sets' original
+   * files within 0.002, on the committed recorded sample's 1–1.4 s items 0.01–0.02 lower (a file's start counts as half
+   * reverberant).
    */
   closureDipWindowMs: 80,
   /**
