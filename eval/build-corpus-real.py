@@ -91,6 +91,8 @@ def write_wav(path, samples, rate):
 
 def decode_g722(path):
     """The samples of a G.722 file at 16 kHz (array 'h'), from ffmpeg's decoder."""
+    if not shutil.which('ffmpeg'):
+        raise BuildError('ffmpeg is missing (it decodes G.722): apt-get install ffmpeg')
     raw = subprocess.run(['ffmpeg', '-v', 'error', '-f', 'g722', '-i', path, '-f', 's16le', '-ar', str(G722_RATE), '-'],
                          check=True, stdout=subprocess.PIPE).stdout
     samples = array.array('h')
@@ -133,7 +135,10 @@ def g722_sounds(args, workdir):
 
 def aligned_phones(samples, rate, words):
     """pocketsphinx's phone alignment of the samples to their words: (phone, start s, end s), pauses left out."""
-    from pocketsphinx import Decoder  # imported here: --help and the copies need no pocketsphinx
+    try:
+        from pocketsphinx import Decoder  # imported here: --help and the copies need no pocketsphinx
+    except ImportError as error:
+        raise BuildError(f'the aligner is missing ({error}): pip install pocketsphinx==5.1.1') from None
 
     decoder = Decoder(samprate=rate, bestpath=False, loglevel='FATAL')
     decoder.set_align_text(' '.join(words))
